@@ -1,0 +1,760 @@
+/* ----------------------------------------------------------------------
+   rvelab: shared machinery of the rve boundary-frame fixes
+------------------------------------------------------------------------- */
+
+#include "fix_rve.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "group.h"
+#include "input.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+#include "utils.h"
+#include "variable.h"
+
+#include "rve_math.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+using namespace RVEMath;
+
+static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
+                                     "F23", "F31", "F32", "F33"};
+
+/* ---------------------------------------------------------------------- */
+
+FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
+    eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
+    reduced(0), fconst_only(1), f_stale(1), callbacks_added(0)
+{
+  identity3(fconst);
+  for (int j = 0; j < 9; j++) fvar_index[j] = -1;
+}
+
+/* ----------------------------------------------------------------------
+   parse all arguments, read the frame file and initialise per-atom state
+------------------------------------------------------------------------- */
+
+void FixRVE::construct(int narg, char **arg)
+{
+  if (narg < 5) utils::missing_cmd_args(FLERR, std::string("fix ") + style, error);
+
+  std::string file;
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "frame") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " frame", error);
+      file = arg[iarg + 1];
+      iarg += 2;
+    } else if (key == "F") {
+      if (iarg + 10 > narg)
+        error->all(FLERR, "Fix {} ({}): keyword F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 "
+                   "f33, got {}", id, style, narg - iarg - 1);
+      parse_F(iarg + 1, narg, arg);
+      iarg += 10;
+    } else if (key == "penalty") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " penalty", error);
+      eps_f = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(eps_f > 0.0))
+        error->all(FLERR, "Fix {} ({}): penalty eps_f must be > 0, got {}", id, style, arg[iarg + 1]);
+      eps_f_auto = 0;
+      iarg += 2;
+      if (iarg < narg && utils::is_double(arg[iarg])) {
+        eps_c = utils::numeric(FLERR, arg[iarg], false, lmp);
+        if (!(eps_c >= 0.0))
+          error->all(FLERR, "Fix {} ({}): penalty eps_c must be >= 0, got {}", id, style, arg[iarg]);
+        eps_c_auto = 0;
+        iarg++;
+      }
+    } else if (key == "remap") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " remap", error);
+      remap_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else if (key == "inertia") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " inertia", error);
+      inertia_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else {
+      const int used = parse_keyword(iarg, narg, arg);
+      if (used == 0)
+        error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, remap, "
+                   "inertia{}", id, style, key, extra_keywords());
+      iarg += used;
+    }
+  }
+  if (file.empty()) error->all(FLERR, "Fix {} ({}): the keyword 'frame FILE' is required", id, style);
+
+  read_frame(file);
+  nrve = (int) frame.rves.size();
+
+  fbar.assign(9 * nrve, 0.0);
+  fbar_inv.assign(9 * nrve, 0.0);
+  fbar_qrot.assign(4 * nrve, 0.0);
+  fprev.assign(9 * nrve, 0.0);
+  for (int k = 0; k < nrve; k++) identity3(&fprev[9 * k]);
+  acc.assign(NACC * nrve, 0.0);
+  acc_all.assign(NACC * nrve, 0.0);
+  mx.assign(NMAX * nrve, 0.0);
+  mx_all.assign(NMAX * nrve, 0.0);
+  out.assign(NOUT * nrve, 0.0);
+
+  // outputs: scalar = penalty energy, vector = outputs of RVE 1, array = one row per RVE
+  scalar_flag = 1;
+  extscalar = 1;
+  vector_flag = 1;
+  size_vector = NOUT;
+  extvector = -1;
+  extlist = new int[NOUT];
+  for (int j = 0; j < NOUT; j++) extlist[j] = 0;
+  extlist[OENERGY] = 1;
+  array_flag = 1;
+  size_array_rows = nrve;
+  size_array_cols = NOUT;
+  extarray = 0;
+  global_freq = 1;
+  energy_global_flag = 1;
+  peratom_flag = 1;
+  size_peratom_cols = NSTATE;
+  peratom_freq = 1;
+  restart_global = 1;
+  restart_peratom = 1;
+
+  // constant F is checked now, variable F whenever it is evaluated
+  if (fconst_only) {
+    const double d = det3(fconst);
+    if (!(d > 0.0))
+      error->all(FLERR, "Fix {} ({}): det F must be > 0, got {}", id, style, d);
+  }
+
+  FixRVE::grow_arrays(atom->nmax);
+  assign_atoms();
+  check_frame_atoms();
+  // last: once registered, a callback must not outlive a constructor that throws
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  callbacks_added = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+FixRVE::~FixRVE()
+{
+  if (callbacks_added) {
+    atom->delete_callback(id, Atom::GROW);
+    atom->delete_callback(id, Atom::RESTART);
+  }
+  memory->destroy(state);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixRVE::setmask()
+{
+  int mask = POST_FORCE | MIN_POST_FORCE | PRE_EXCHANGE | MIN_PRE_EXCHANGE;
+  if (rotation_flag) mask |= POST_INTEGRATE;
+  return mask;
+}
+
+/* ----------------------------------------------------------------------
+   default: no style-specific keywords
+------------------------------------------------------------------------- */
+
+int FixRVE::parse_keyword(int, int, char **)
+{
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   the 9 entries of F: numbers or v_name equal-style variables
+------------------------------------------------------------------------- */
+
+void FixRVE::parse_F(int iarg, int narg, char **arg)
+{
+  if (iarg + 9 > narg)
+    error->all(FLERR, "Fix {} ({}): F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 f33, got {}",
+               id, style, narg - iarg);
+  fconst_only = 1;
+  for (int j = 0; j < 9; j++) {
+    const std::string word = arg[iarg + j];
+    if (!utils::strmatch(word, "^v_") && !utils::is_double(word))
+      error->all(FLERR, "Fix {} ({}): F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 f33 "
+                 "(numbers or v_name), but {} is '{}'", id, style, FNAME[j], word);
+    if (utils::strmatch(word, "^v_")) {
+      fvar[j] = word.substr(2);
+      fconst[j] = 0.0;
+      fconst_only = 0;
+    } else {
+      fvar[j].clear();
+      fconst[j] = utils::numeric(FLERR, word, false, lmp);
+    }
+  }
+  if (dim == 2) {
+    const int planar[5] = {2, 5, 6, 7, 8};
+    for (int j : planar) {
+      const double want = (j == 8) ? 1.0 : 0.0;
+      if (!fvar[j].empty() || fconst[j] != want)
+        error->all(FLERR, "Fix {} ({}): in 2D {} must be {} , got {}", id, style, FNAME[j], want,
+                   arg[iarg + j]);
+    }
+  }
+  for (int j = 0; j < 9; j++) fvar_index[j] = fvar[j].empty() ? -1 : 0;
+}
+
+/* ----------------------------------------------------------------------
+   rank 0 reads the file, every rank parses the same text
+------------------------------------------------------------------------- */
+
+void FixRVE::read_frame(const std::string &file)
+{
+  std::string text;
+  int ok = 1;
+  std::string why;
+  if (comm->me == 0) {
+    std::ifstream in(file);
+    if (!in) {
+      ok = 0;
+      why = utils::getsyserror();
+    } else {
+      std::stringstream ss;
+      ss << in.rdbuf();
+      text = ss.str();
+    }
+  }
+  MPI_Bcast(&ok, 1, MPI_INT, 0, world);
+  if (!ok) error->one(FLERR, "Fix {} ({}): cannot open frame file '{}': {}", id, style, file, why);
+  long long n = (long long) text.size();
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, world);
+  text.resize(n);
+  MPI_Bcast(&text[0], (int) n, MPI_CHAR, 0, world);
+
+  try {
+    frame = RVEFrame::Frame::parse(text, file);
+  } catch (RVEFrame::FrameError &e) {
+    error->all(FLERR, "Fix {} ({}): {}", id, style, e.what());
+  }
+  if (frame.dimension != dim)
+    error->all(FLERR, "Fix {} ({}): frame file {} is for dimension {}, the simulation has {}", id,
+               style, file, frame.dimension, dim);
+}
+
+/* ----------------------------------------------------------------------
+   reference positions, frame and RVE index of every owned atom
+------------------------------------------------------------------------- */
+
+void FixRVE::assign_atoms()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  tagint orphan = 0;
+  for (int i = 0; i < nlocal; i++) {
+    set_arrays(i);
+    if (!(mask[i] & groupbit)) continue;
+    unwrapped(i, state[i]);
+    const int k = frame.rve_of_tag(tag[i]);
+    if (k < 0) {
+      if (!orphan) orphan = tag[i];
+      continue;
+    }
+    state[i][RVE] = k + 1;
+    auto it = frame.index.find(tag[i]);
+    if (it != frame.index.end()) state[i][FRAME] = it->second + 1;
+  }
+  tagint orphan_all = 0;
+  MPI_Allreduce(&orphan, &orphan_all, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+  if (orphan_all)
+    error->all(FLERR, "Fix {} ({}): atom {} of group {} is in no RVE's tag range of frame file {}; "
+               "the group must hold only RVE atoms", id, style, orphan_all, group->names[igroup],
+               frame.file);
+}
+
+/* ----------------------------------------------------------------------
+   every frame atom must exist and belong to the fix group
+------------------------------------------------------------------------- */
+
+void FixRVE::check_frame_atoms()
+{
+  const int m = (int) frame.atoms.size();
+  std::vector<int> found(m, 0), ingroup(m, 0), found_all(m), ingroup_all(m);
+  for (int i = 0; i < atom->nlocal; i++) {
+    auto it = frame.index.find(atom->tag[i]);
+    if (it == frame.index.end()) continue;
+    found[it->second] = 1;
+    if (atom->mask[i] & groupbit) ingroup[it->second] = 1;
+  }
+  MPI_Allreduce(found.data(), found_all.data(), m, MPI_INT, MPI_SUM, world);
+  MPI_Allreduce(ingroup.data(), ingroup_all.data(), m, MPI_INT, MPI_SUM, world);
+  for (int q = 0; q < m; q++) {
+    const auto &a = frame.atoms[q];
+    if (!found_all[q])
+      error->all(FLERR, "Fix {} ({}): frame file {} line {}: atom tag {} does not exist", id, style,
+                 frame.file, a.line, a.tag);
+    if (!ingroup_all[q])
+      error->all(FLERR, "Fix {} ({}): frame file {} line {}: atom tag {} is not in fix group {}", id,
+                 style, frame.file, a.line, a.tag, group->names[igroup]);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixRVE::init()
+{
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Fix {} ({}) does not support run_style respa", id, style);
+
+  for (int j = 0; j < 9; j++) {
+    if (fvar[j].empty()) continue;
+    fvar_index[j] = input->variable->find(fvar[j].c_str());
+    if (fvar_index[j] < 0)
+      error->all(FLERR, "Fix {} ({}): variable {} for {} does not exist", id, style, fvar[j], FNAME[j]);
+    if (!input->variable->equalstyle(fvar_index[j]))
+      error->all(FLERR, "Fix {} ({}): variable {} for {} must be equal-style", id, style, fvar[j],
+                 FNAME[j]);
+  }
+
+  if (rotation_flag && !(atom->omega_flag && atom->torque_flag))
+    error->all(FLERR, "Fix {} ({}): rotation constraint needs an atom style with omega and torque "
+               "(atom_style sphere); use 'rotate free' otherwise", id, style);
+
+  // a default penalty is the stiffest one with omega dt = 0.5 for the lightest frame atom;
+  // chosen once, then kept (and written to restart files) so a changed timestep does not
+  // silently change the constraint
+  if (eps_f_auto) {
+    const double m = frame_mass_min();
+    const double dt = update->dt;
+    eps_f = m * (0.5 / dt) * (0.5 / dt);
+    eps_f_auto = 0;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "Fix {} ({}): penalty eps_f = {:.8g} (omega dt = 0.5 for mass {:.6g}, "
+                     "dt {:.6g})\n", id, style, eps_f, m, dt);
+  }
+  if (rotation_flag && eps_c_auto) {
+    eps_c = eps_f * frame_radius_sq_mean();
+    eps_c_auto = 0;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "Fix {} ({}): rotational penalty eps_c = {:.8g} (eps_f <r^2>)\n", id,
+                     style, eps_c);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   before the first neighbor build of a run: remap atoms if F changed
+------------------------------------------------------------------------- */
+
+void FixRVE::setup_pre_exchange()
+{
+  evaluate_F();
+  bool changed = false;
+  for (int j = 0; j < 9 * nrve; j++)
+    if (fbar[j] != fprev[j]) changed = true;
+  if (remap_flag && changed) remap_atoms(fprev);
+  fprev = fbar;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixRVE::setup(int)
+{
+  compute_constraint();
+}
+
+void FixRVE::min_setup(int)
+{
+  compute_constraint();
+}
+
+void FixRVE::post_force(int)
+{
+  compute_constraint();
+}
+
+void FixRVE::min_post_force(int)
+{
+  compute_constraint();
+}
+
+/* ----------------------------------------------------------------------
+   advance frame orientations with the half-step omega of velocity Verlet
+------------------------------------------------------------------------- */
+
+void FixRVE::post_integrate()
+{
+  const double dt = update->dt;
+  double **omega = atom->omega;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    double w[3] = {omega[i][0], omega[i][1], omega[i][2]};
+    if (dim == 2) w[0] = w[1] = 0.0;
+    quat_advance(&state[i][QW], w, dt);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   F of every RVE from constants and equal-style variables
+------------------------------------------------------------------------- */
+
+void FixRVE::evaluate_F()
+{
+  double f[9];
+  if (!fconst_only) modify->clearstep_compute();
+  for (int j = 0; j < 9; j++)
+    f[j] = fvar[j].empty() ? fconst[j] : input->variable->compute_equal(fvar_index[j]);
+  if (!fconst_only) modify->addstep_compute(update->ntimestep + 1);
+
+  const double d = det3(f);
+  if (!(d > 0.0))
+    error->all(FLERR, "Fix {} ({}): det F must be > 0, got {} (F = [{} {} {}; {} {} {}; {} {} {}])",
+               id, style, d, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
+  if (dim == 2 && (f[2] != 0.0 || f[5] != 0.0 || f[6] != 0.0 || f[7] != 0.0 || f[8] != 1.0))
+    error->all(FLERR, "Fix {} ({}): in 2D F13, F23, F31, F32 must be 0 and F33 = 1", id, style);
+
+  for (int k = 0; k < nrve; k++) {
+    double *fk = &fbar[9 * k];
+    std::memcpy(fk, f, sizeof(f));
+    invert3(fk, &fbar_inv[9 * k]);
+    double *q = &fbar_qrot[4 * k];
+    if (dim == 2) {
+      const double phi = std::atan2(f[3] - f[1], f[0] + f[4]);
+      q[0] = std::cos(0.5 * phi);
+      q[1] = q[2] = 0.0;
+      q[3] = std::sin(0.5 * phi);
+    } else {
+      double r[9];
+      polar_rotation3(fk, r);
+      quat_from_matrix(r, q);
+    }
+  }
+  f_stale = 0;
+}
+
+/* ----------------------------------------------------------------------
+   affine map x <- O + F fold^-1 (x - O) of all RVE atoms; tracked frame
+   orientations turn with the rotation of that map
+------------------------------------------------------------------------- */
+
+void FixRVE::remap_atoms(const std::vector<double> &fold)
+{
+  std::vector<double> map(9 * nrve), qmap(4 * nrve);
+  for (int k = 0; k < nrve; k++) {
+    double inv[9], r[9];
+    invert3(&fold[9 * k], inv);
+    matmul3(&fbar[9 * k], inv, &map[9 * k]);
+    if (dim == 2) {
+      const double *m = &map[9 * k];
+      const double phi = std::atan2(m[3] - m[1], m[0] + m[4]);
+      qmap[4 * k] = std::cos(0.5 * phi);
+      qmap[4 * k + 1] = qmap[4 * k + 2] = 0.0;
+      qmap[4 * k + 3] = std::sin(0.5 * phi);
+    } else {
+      polar_rotation3(&map[9 * k], r);
+      quat_from_matrix(r, &qmap[4 * k]);
+    }
+  }
+
+  double **x = atom->x;
+  imageint *image = atom->image;
+  const int *mask = atom->mask;
+  const imageint image0 = ((imageint) IMGMAX << IMG2BITS) | ((imageint) IMGMAX << IMGBITS) | IMGMAX;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit) || state[i][RVE] <= 0.0) continue;
+    const int k = (int) state[i][RVE] - 1;
+    const double *o = frame.rves[k].origin;
+    double xu[3], d[3], y[3];
+    unwrapped(i, xu);
+    for (int c = 0; c < 3; c++) d[c] = xu[c] - o[c];
+    matvec3(&map[9 * k], d, y);
+    for (int c = 0; c < 3; c++) x[i][c] = o[c] + y[c];
+    if (dim == 2) x[i][2] = xu[2];
+    image[i] = image0;
+    domain->remap(x[i], image[i]);
+    if (rotation_flag && state[i][FRAME] > 0.0) {
+      double qn[4];
+      quat_mul(&qmap[4 * k], &state[i][QW], qn);
+      for (int c = 0; c < 4; c++) state[i][QW + c] = qn[c];
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   one evaluation of the constraint: F, forces, per-RVE local sums
+------------------------------------------------------------------------- */
+
+void FixRVE::compute_constraint()
+{
+  if (!fconst_only || f_stale) evaluate_F();
+  fprev = fbar;
+  std::fill(acc.begin(), acc.end(), 0.0);
+  std::fill(mx.begin(), mx.end(), 0.0);
+  apply_constraint();
+  reduced = 0;
+}
+
+/* ----------------------------------------------------------------------
+   sum the per-RVE outputs over ranks, once per step and only on request
+------------------------------------------------------------------------- */
+
+void FixRVE::reduce_outputs()
+{
+  if (reduced) return;
+
+  if (inertia_flag) {
+    double **f = atom->f;
+    const int *mask = atom->mask;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit) || state[i][RVE] <= 0.0) continue;
+      const int k = (int) state[i][RVE] - 1;
+      const double *o = frame.rves[k].origin;
+      double xu[3];
+      unwrapped(i, xu);
+      double *s = &acc[NACC * k + AINERTIA];
+      for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) s[3 * a + b] += f[i][a] * (xu[b] - o[b]);
+    }
+  }
+  MPI_Allreduce(acc.data(), acc_all.data(), NACC * nrve, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(mx.data(), mx_all.data(), NMAX * nrve, MPI_DOUBLE, MPI_MAX, world);
+  if (inertia_flag)
+    for (int k = 0; k < nrve; k++)
+      for (int c = 0; c < 9; c++) acc[NACC * k + AINERTIA + c] = 0.0;
+
+  for (int k = 0; k < nrve; k++) {
+    const double *s = &acc_all[NACC * k];
+    double *o = &out[NOUT * k];
+    const double vol = current_volume(k);
+    for (int c = 0; c < 9; c++) {
+      double w = s[ASUP + c];
+      if (inertia_flag) w -= s[AINERTIA + c];
+      o[OSIGMA + c] = w / vol;
+    }
+    // first Piola-Kirchhoff P = J sigma F^-T
+    const double *finv = &fbar_inv[9 * k];
+    const double jac = det3(&fbar[9 * k]);
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++) {
+        double p = 0.0;
+        for (int c = 0; c < 3; c++) p += o[OSIGMA + 3 * a + c] * finv[3 * b + c];
+        o[OPK1 + 3 * a + b] = jac * p;
+      }
+    o[OVOL] = vol;
+    o[ORESID] = mx_all[NMAX * k + MRESID];
+    o[OROT] = mx_all[NMAX * k + MROT];
+    o[OENERGY] = s[AENERGY];
+  }
+  reduced = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixRVE::current_volume(int k)
+{
+  return det3(&fbar[9 * k]) * frame.rves[k].volume;
+}
+
+double FixRVE::compute_scalar()
+{
+  reduce_outputs();
+  double e = 0.0;
+  for (int k = 0; k < nrve; k++) e += out[NOUT * k + OENERGY];
+  return e;
+}
+
+double FixRVE::compute_vector(int n)
+{
+  reduce_outputs();
+  return out[n];
+}
+
+double FixRVE::compute_array(int i, int j)
+{
+  reduce_outputs();
+  return out[NOUT * i + j];
+}
+
+/* ----------------------------------------------------------------------
+   fix_modify ID F f11 ... f33
+------------------------------------------------------------------------- */
+
+int FixRVE::modify_param(int narg, char **arg)
+{
+  if (strcmp(arg[0], "F") == 0) {
+    parse_F(1, narg, arg);
+    if (fconst_only) {
+      const double d = det3(fconst);
+      if (!(d > 0.0)) error->all(FLERR, "Fix {} ({}): det F must be > 0, got {}", id, style, d);
+    }
+    f_stale = 1;
+    return 10;
+  }
+  return 0;
+}
+
+/* ----------------------------------------------------------------------
+   helpers for the derived constraints
+------------------------------------------------------------------------- */
+
+void FixRVE::unwrapped(int i, double *xu) const
+{
+  domain->unmap(atom->x[i], atom->image[i], xu);
+}
+
+void FixRVE::target_position(int i, double *xt) const
+{
+  const int k = (int) state[i][RVE] - 1;
+  const double *o = frame.rves[k].origin;
+  const double d[3] = {state[i][SX] - o[0], state[i][SY] - o[1], state[i][SZ] - o[2]};
+  matvec3(&fbar[9 * k], d, xt);
+  for (int c = 0; c < 3; c++) xt[c] += o[c];
+}
+
+void FixRVE::tally_support(int k, const double *a, const double *xu)
+{
+  const double *o = frame.rves[k].origin;
+  double *s = &acc[NACC * k + ASUP];
+  for (int r = 0; r < 3; r++)
+    for (int c = 0; c < 3; c++) s[3 * r + c] += a[r] * (xu[c] - o[c]);
+}
+
+void FixRVE::tally_max(int k, int which, double v)
+{
+  double &m = mx[NMAX * k + which];
+  if (v > m) m = v;
+}
+
+double FixRVE::frame_mass_min()
+{
+  double m = 1.0e300;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    const double mi = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
+    if (mi < m) m = mi;
+  }
+  double m_all;
+  MPI_Allreduce(&m, &m_all, 1, MPI_DOUBLE, MPI_MIN, world);
+  return m_all;
+}
+
+double FixRVE::frame_radius_sq_mean()
+{
+  double s[2] = {0.0, 0.0}, s_all[2];
+  if (atom->radius)
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+      s[0] += atom->radius[i] * atom->radius[i];
+      s[1] += 1.0;
+    }
+  MPI_Allreduce(s, s_all, 2, MPI_DOUBLE, MPI_SUM, world);
+  return s_all[1] > 0.0 ? s_all[0] / s_all[1] : 0.0;
+}
+
+/* ----------------------------------------------------------------------
+   global restart state: penalties and the F the atoms follow
+------------------------------------------------------------------------- */
+
+void FixRVE::write_restart(FILE *fp)
+{
+  std::vector<double> list = {(double) nrve, eps_f, eps_c, (double) eps_f_auto, (double) eps_c_auto};
+  list.insert(list.end(), fprev.begin(), fprev.end());
+  if (comm->me == 0) {
+    const int size = (int) (list.size() * sizeof(double));
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list.data(), sizeof(double), list.size(), fp);
+  }
+}
+
+void FixRVE::restart(char *buf)
+{
+  const auto *list = (const double *) buf;
+  const int n = (int) list[0];
+  if (n != nrve)
+    error->all(FLERR, "Fix {} ({}): restart file holds {} RVEs, frame file {} has {}", id, style, n,
+               nrve, frame.file);
+  // penalties given in the new fix command win over those stored
+  if (eps_f_auto && list[3] == 0.0) {
+    eps_f = list[1];
+    eps_f_auto = 0;
+  }
+  if (eps_c_auto && list[4] == 0.0) {
+    eps_c = list[2];
+    eps_c_auto = 0;
+  }
+  fprev.assign(list + 5, list + 5 + 9 * nrve);
+}
+
+/* ----------------------------------------------------------------------
+   per-atom state: allocation, copies, migration and restart
+------------------------------------------------------------------------- */
+
+void FixRVE::grow_arrays(int nmax)
+{
+  memory->grow(state, nmax, NSTATE, "fix_rve:state");
+  array_atom = state;
+}
+
+void FixRVE::copy_arrays(int i, int j, int)
+{
+  for (int c = 0; c < NSTATE; c++) state[j][c] = state[i][c];
+}
+
+void FixRVE::set_arrays(int i)
+{
+  for (int c = 0; c < NSTATE; c++) state[i][c] = 0.0;
+  state[i][QW] = 1.0;
+}
+
+int FixRVE::pack_exchange(int i, double *buf)
+{
+  for (int c = 0; c < NSTATE; c++) buf[c] = state[i][c];
+  return NSTATE;
+}
+
+int FixRVE::unpack_exchange(int nlocal, double *buf)
+{
+  for (int c = 0; c < NSTATE; c++) state[nlocal][c] = buf[c];
+  return NSTATE;
+}
+
+int FixRVE::pack_restart(int i, double *buf)
+{
+  buf[0] = NRESTART + 1;
+  for (int c = 0; c < NRESTART; c++) buf[c + 1] = state[i][c];
+  return NRESTART + 1;
+}
+
+// frame and RVE index come from the frame file of the new fix command; the
+// reference position and orientation come from the restart file
+void FixRVE::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  m++;
+  for (int c = 0; c < NRESTART; c++) state[nlocal][c] = extra[nlocal][m++];
+}
+
+int FixRVE::size_restart(int)
+{
+  return NRESTART + 1;
+}
+
+int FixRVE::maxsize_restart()
+{
+  return NRESTART + 1;
+}
+
+double FixRVE::memory_usage()
+{
+  return (double) atom->nmax * NSTATE * sizeof(double) +
+      (double) (acc.size() * 2 + out.size() + fbar.size() * 3) * sizeof(double);
+}

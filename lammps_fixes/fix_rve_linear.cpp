@@ -1,0 +1,86 @@
+/* ----------------------------------------------------------------------
+   rvelab: fix rve/linear
+------------------------------------------------------------------------- */
+
+#include "fix_rve_linear.h"
+
+#include "atom.h"
+#include "error.h"
+
+#include "rve_math.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace RVEMath;
+
+static constexpr int ROT_UNSET = -1;
+
+/* ---------------------------------------------------------------------- */
+
+FixRVELinear::FixRVELinear(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, narg, arg), rotate(ROT_UNSET)
+{
+  construct(narg, arg);
+  // the thesis holds frame orientations fixed; atoms without rotation have nothing to hold
+  const bool spins = atom->omega_flag && atom->torque_flag;
+  if (rotate == ROT_UNSET) rotate = spins ? ROT_FIXED : ROT_FREE;
+  rotation_flag = (rotate != ROT_FREE);
+}
+
+/* ----------------------------------------------------------------------
+   rotate fixed|macro|free
+------------------------------------------------------------------------- */
+
+int FixRVELinear::parse_keyword(int iarg, int narg, char **arg)
+{
+  if (strcmp(arg[iarg], "rotate") != 0) return 0;
+  if (iarg + 2 > narg) error->all(FLERR, "Fix {} (rve/linear): rotate needs a value fixed, macro or free", id);
+  if (strcmp(arg[iarg + 1], "fixed") == 0) rotate = ROT_FIXED;
+  else if (strcmp(arg[iarg + 1], "macro") == 0) rotate = ROT_MACRO;
+  else if (strcmp(arg[iarg + 1], "free") == 0) rotate = ROT_FREE;
+  else
+    error->all(FLERR, "Fix {} (rve/linear): rotate must be fixed, macro or free, got '{}'", id,
+               arg[iarg + 1]);
+  return 2;
+}
+
+/* ----------------------------------------------------------------------
+   a_q = -eps_f (x_q - O - F (X_q - O)); torque from eps_c (1 - cos theta)
+   of the frame orientation relative to identity or to the rotation of F
+------------------------------------------------------------------------- */
+
+void FixRVELinear::apply_constraint()
+{
+  double **f = atom->f;
+  double **torque = atom->torque;
+  const int *mask = atom->mask;
+  const double identity[4] = {1.0, 0.0, 0.0, 0.0};
+
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    const int k = (int) state[i][RVE] - 1;
+    double xu[3], xt[3], a[3];
+    unwrapped(i, xu);
+    target_position(i, xt);
+    double r2 = 0.0;
+    for (int c = 0; c < 3; c++) {
+      const double r = xu[c] - xt[c];
+      a[c] = -eps_f * r;
+      f[i][c] += a[c];
+      r2 += r * r;
+    }
+    tally_support(k, a, xu);
+    tally_energy(k, 0.5 * eps_f * r2);
+    tally_max(k, MRESID, std::sqrt(r2));
+
+    if (!rotation_flag) continue;
+    const double *qt = (rotate == ROT_MACRO) ? &fbar_qrot[4 * k] : identity;
+    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, theta;
+    quat_mul_conj(&state[i][QW], qt, qrel);
+    tally_energy(k, rotation_penalty(qrel, eps_c, tq, theta));
+    if (dim == 2) tq[0] = tq[1] = 0.0;
+    for (int c = 0; c < 3; c++) torque[i][c] += tq[c];
+    tally_max(k, MROT, theta);
+  }
+}

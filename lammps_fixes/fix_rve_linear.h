@@ -1,0 +1,36 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   rvelab: fix rve/linear, the linear-displacement (D) frame constraint
+   x_q = O + F (X_q - O) by a penalty, with an optional frame-rotation
+   penalty (doc/fix_rve_linear.rst).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(rve/linear,FixRVELinear);
+// clang-format on
+#else
+
+#ifndef RVELAB_FIX_RVE_LINEAR_H
+#define RVELAB_FIX_RVE_LINEAR_H
+
+#include "fix_rve.h"
+
+namespace LAMMPS_NS {
+
+class FixRVELinear : public FixRVE {
+ public:
+  FixRVELinear(class LAMMPS *, int, char **);
+
+ protected:
+  enum { ROT_FIXED, ROT_MACRO, ROT_FREE };
+  int rotate;    // frame orientation held at identity, at the rotation of F, or free
+
+  int parse_keyword(int, int, char **) override;
+  const char *extra_keywords() const override { return ", rotate"; }
+  void apply_constraint() override;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,40 @@
+"""rvelab: homogenized response of particle RVEs under boundary-frame constraints.
+
+The frame constraints are LAMMPS fix styles (``rve/linear``, ...) in a plugin
+that LAMMPS loads automatically; Python builds RVEs, drives them and stores
+results. Importing rvelab imports neither LAMMPS nor anything heavy: the
+``lammps`` package itself imports :mod:`rvelab.plugin` to find the plugin.
+"""
+
+from importlib import import_module
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "lammps_instance",
+    "Frame",
+    "RVEError",
+    "SetupError",
+    "ConvergenceError",
+    "StabilityError",
+    "RVEOutputs",
+    "rve_outputs",
+    "__version__",
+]
+
+_LAZY = {
+    "lammps_instance": "rvelab.engine",
+    "Frame": "rvelab.frame",
+    "RVEError": "rvelab.errors",
+    "SetupError": "rvelab.errors",
+    "ConvergenceError": "rvelab.errors",
+    "StabilityError": "rvelab.errors",
+    "RVEOutputs": "rvelab.outputs",
+    "rve_outputs": "rvelab.outputs",
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'rvelab' has no attribute {name!r}")

@@ -1,0 +1,5 @@
+import sys
+
+from rvelab.cli import main
+
+sys.exit(main())

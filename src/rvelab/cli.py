@@ -1,0 +1,47 @@
+"""Command line: ``rvelab info``, ``rvelab demo``."""
+
+import argparse
+import importlib.metadata as md
+import sys
+
+import rvelab
+
+
+def cmd_info(args):
+    from rvelab.engine import lammps_instance
+    from rvelab.plugin import build_info, plugin_path
+
+    lmp = lammps_instance()
+    styles = sorted(s for s in lmp.available_styles("fix") if s.startswith("rve/"))
+    info = build_info()
+    print(f"rvelab        {rvelab.__version__}")
+    print(f"LAMMPS        {lmp.version()} (wheel lammps {md.version('lammps')}; "
+          f"plugin built for {info['lammps_version_num']})")
+    print(f"MPI           mpich {md.version('mpich')}, {lmp.extract_setting('world_size')} rank(s)")
+    print(f"plugin        {plugin_path()}")
+    print(f"fix styles    {' '.join(styles)}")
+    lmp.close()
+    return 0
+
+
+def cmd_demo(args):
+    from rvelab.demo import run_demo
+
+    run_demo(out=args.out, plot=not args.no_plot)
+    return 0
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("info", help="versions, plugin path and fix styles").set_defaults(func=cmd_info)
+    demo = sub.add_parser("demo", help="run the default scene (Cu crystal RVE under D)")
+    demo.add_argument("--out", default="results/demo.h5", help="HDF5 result file")
+    demo.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
+    demo.set_defaults(func=cmd_demo)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

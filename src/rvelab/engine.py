@@ -1,0 +1,107 @@
+"""LAMMPS instances with the rvelab plugin ready.
+
+The lammps wheel's ``liblammps.so`` needs ``libmpi.so.12`` from the mpich
+wheel, which is not on the loader path; it is preloaded here with
+``RTLD_GLOBAL`` before the first instance, so nobody sets ``LD_LIBRARY_PATH``.
+"""
+
+import ctypes
+import importlib.metadata as md
+import os
+
+from rvelab.errors import SetupError
+from rvelab.plugin import build_info, plugin_path
+
+_mpi_handle = None
+
+
+def mpi_library_path() -> str:
+    """Path of ``libmpi.so.12`` shipped by the mpich wheel."""
+    try:
+        files = md.files("mpich") or []
+    except md.PackageNotFoundError as exc:
+        raise SetupError("the mpich wheel is not installed: pip install 'lammps[mpi]'") from exc
+    for f in files:
+        if f.name == "libmpi.so.12":
+            return str(f.locate().resolve())
+    raise SetupError("libmpi.so.12 not found among the files of the mpich wheel")
+
+
+def preload_mpi() -> None:
+    """Load the MPI library globally (once), so liblammps.so resolves against it."""
+    global _mpi_handle
+    if _mpi_handle is None:
+        _mpi_handle = ctypes.CDLL(mpi_library_path(), mode=ctypes.RTLD_GLOBAL)
+
+
+def potentials_dir() -> str:
+    """The potential files shipped with the lammps wheel (``share/lammps/potentials``)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("lammps")
+    return os.path.join(list(spec.submodule_search_locations)[0], "share", "lammps", "potentials")
+
+
+def lammps_instance(args=(), *, threads=1, screen=False, log=None, comm=None):
+    """Create a :class:`lammps.lammps` instance that offers the rve fix styles.
+
+    Parameters
+    ----------
+    args : sequence of str
+        Extra LAMMPS command-line arguments (``-var name value`` ...).
+    threads : int
+        OpenMP threads per MPI rank; above 1 the ``/omp`` styles are used
+        (``-pk omp N -sf omp``).
+    screen : bool
+        Keep LAMMPS screen output (default: ``-screen none``).
+    log : str or None
+        Log file name (default: ``-log none``).
+    comm : mpi4py communicator or None
+        Communicator for the instance; default is MPI_COMM_WORLD.
+
+    Returns
+    -------
+    lammps.lammps
+    """
+    if int(threads) < 1:
+        raise SetupError(f"lammps_instance: threads must be >= 1, got {threads}")
+    preload_mpi()
+    os.environ["OMP_NUM_THREADS"] = str(int(threads))
+    # potential files named without a path (Cu_mishin1.eam.alloy) come from the wheel
+    os.environ.setdefault("LAMMPS_POTENTIALS", potentials_dir())
+    import lammps  # after the MPI preload; its import also sets LAMMPS_PLUGIN_PATH
+
+    cmd = ["-nocite", "-log", log or "none"]
+    if not screen:
+        cmd += ["-screen", "none"]
+    if int(threads) > 1:
+        cmd += ["-pk", "omp", str(int(threads)), "-sf", "omp"]
+    cmd += [str(a) for a in args]
+    lmp = lammps.lammps(cmdargs=cmd, comm=comm)
+
+    want = build_info()["lammps_version_num"]
+    if lmp.version() != want:
+        have = lmp.version()
+        lmp.close()
+        raise SetupError(
+            f"rvelab's plugin was built for LAMMPS {want} but the lammps package is {have}; "
+            "reinstall rvelab in this environment so the plugin is rebuilt"
+        )
+    if not lmp.has_style("fix", "rve/linear"):
+        # not auto-loaded (rvelab not registered as an entry point): load explicitly
+        lmp.command(f"plugin load {plugin_path()}")
+    return lmp
+
+
+def commands(lmp, lines, where=""):
+    """Run LAMMPS commands; a LAMMPS error becomes :class:`SetupError` naming ``where``."""
+    if isinstance(lines, str):
+        lines = lines.splitlines()
+    for line in lines:
+        if not line.strip():
+            continue
+        try:
+            lmp.command(line)
+        except Exception as exc:  # the lammps module raises plain Exception
+            prefix = f"{where}: " if where else ""
+            raise SetupError(f"{prefix}LAMMPS command '{line.strip()}' failed: {exc}") from exc

@@ -1,0 +1,55 @@
+"""Read the outputs of an rve fix into numpy (the one place that knows the indices).
+
+The fix's global vector (RVE 1) and global array (one row per RVE) hold,
+0-based: 0-8 Cauchy stress sigma (row-major), 9-17 first Piola-Kirchhoff
+stress P, 18 current volume |v|, 19 largest position residual, 20 largest
+frame rotation angle (rad), 21 penalty energy. Stresses are force/area in
+LAMMPS units; :func:`to_pressure_units` converts them.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+OSIGMA, OPK1, OVOL, ORESID, OROT, OENERGY, NOUT = 0, 9, 18, 19, 20, 21, 22
+
+
+@dataclass
+class RVEOutputs:
+    """Homogenized outputs of one RVE (LAMMPS force/area, volume, energy units)."""
+
+    sigma: np.ndarray  # (3, 3) Cauchy stress, tension positive
+    P: np.ndarray  # (3, 3) first Piola-Kirchhoff stress
+    volume: float  # current volume |v| (area in 2D)
+    residual: float  # largest constraint position residual
+    rotation: float  # largest frame rotation angle from its target, rad
+    energy: float  # penalty energy
+
+    @classmethod
+    def from_row(cls, row):
+        row = np.asarray(row, dtype=float)
+        return cls(
+            sigma=row[OSIGMA : OSIGMA + 9].reshape(3, 3),
+            P=row[OPK1 : OPK1 + 9].reshape(3, 3),
+            volume=float(row[OVOL]),
+            residual=float(row[ORESID]),
+            rotation=float(row[OROT]),
+            energy=float(row[OENERGY]),
+        )
+
+
+def fix_vector(lmp, fix_id, n=NOUT):
+    """The first ``n`` entries of a fix's global vector."""
+    from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
+
+    return np.array([lmp.extract_fix(fix_id, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i) for i in range(n)])
+
+
+def rve_outputs(lmp, fix_id):
+    """:class:`RVEOutputs` of the first RVE of fix ``fix_id``."""
+    return RVEOutputs.from_row(fix_vector(lmp, fix_id))
+
+
+def to_pressure_units(lmp, stress):
+    """Convert force/area to the unit style's pressure unit (bar for metal, atm for real)."""
+    return np.asarray(stress) * lmp.extract_global("nktv2p")
