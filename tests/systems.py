@@ -6,9 +6,14 @@ from rvelab.frame import Frame, RVEInfo
 
 
 def lj_cube(lmp, cells=3, style="atomic", density=0.9, sort=True):
-    """An fcc block of cells^3 LJ unit cells including its far faces, in a shrink-wrapped box."""
+    """An fcc block of cells^3 LJ unit cells including its far faces, in a shrink-wrapped box.
+
+    The box is split among ranks along x only, so frame atoms of both x faces sit on
+    different ranks and atoms migrate between them.
+    """
     lmp.commands_string(f"""
         units lj
+        processors * 1 1
         atom_style {style}
         atom_modify map array {'' if sort else 'sort 0 0.0'}
         boundary s s s
@@ -68,7 +73,8 @@ def surface_frame(lmp, path, tol=1e-6):
     origin = np.zeros(3)
     origin[:dim] = 0.5 * (lo + hi)
     frame = Frame(dim, [RVEInfo(float(np.prod(hi - lo)), tuple(origin), (1, len(tags)))], tags[on])
-    frame.write(path)
+    if lmp.extract_setting("world_rank") == 0:  # the fix reads the file on rank 0
+        frame.write(path)
     return frame, x
 
 
