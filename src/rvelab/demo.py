@@ -1,9 +1,10 @@
 """The default scene: a Cu crystal RVE under the linear-displacement frame (D).
 
-A 4^3-cell fcc Cu cube (``eam/alloy``, Cu_mishin1) at 0 K is compressed by
-2% along x and then sheared to F12 = 0.04 with its surface atoms held at
-x = O + F (X - O) by ``fix rve/linear``; after each increment the interior is
-relaxed by energy minimisation. The homogenized stress of every step goes to
+A 4^3-cell fcc Cu cube (``eam/alloy``, Cu_mishin1) at 0 K is first relaxed
+free; that relaxed cluster is the reference configuration X. It is then
+compressed by 2% along x and sheared to F12 = 0.04 with its surface atoms held
+at x = O + F (X - O) by ``fix rve/linear``; after each increment the interior
+is relaxed by energy minimisation. The homogenized stress of every step goes to
 an HDF5 file and a plot.
 """
 
@@ -24,8 +25,7 @@ CU_MASS = 63.546
 def load_path(compression=0.02, shear=0.04, steps=4):
     """F = I, then uniaxial compression, then simple shear at that compression.
 
-    The first record (F = I) shows the stress the frame carries in the reference
-    state: a small crystal block pulls on its frame through its surface stress.
+    The first record (F = I) is the stress-free reference.
     """
     path = [np.eye(3)]
     for s in np.linspace(0, 1, steps + 1)[1:]:
@@ -57,17 +57,19 @@ def run_demo(out="results/demo.h5", plot=True, cells=4, penalty=50.0):
         pair_style eam/alloy
         pair_coeff * * Cu_mishin1.eam.alloy Cu
         neighbor 1.0 bin
+        min_style cg
+        minimize 0 1e-8 2000 20000
+        reset_timestep 0
         fix D all rve/linear frame {frame} penalty {penalty} remap yes
         fix_modify D energy yes
         thermo_style custom step pe f_D
-        min_style cg
-        minimize 0 1e-8 2000 20000
     """, where="demo setup")
     attrs = {"scene": "demo: fcc Cu cube under D", "units": "metal",
              "stress_unit": "bar", "lammps_version": lmp.version()}
     with ResultFile(out, attrs) as res:
         for step, f in enumerate(load_path()):
             t0 = time.perf_counter()
+            step0 = lmp.extract_global("ntimestep")
             fstr = " ".join(repr(float(v)) for v in f.ravel())
             commands(lmp, [f"fix_modify D F {fstr}", "minimize 0 1e-8 2000 20000"],
                      where=f"demo load step {step}")
@@ -80,7 +82,7 @@ def run_demo(out="results/demo.h5", plot=True, cells=4, penalty=50.0):
                 "residual": o.residual,
                 "penalty_energy": o.energy,
                 "potential_energy": lmp.get_thermo("pe"),
-                "relax_steps": lmp.extract_global("ntimestep"),
+                "relax_steps": lmp.extract_global("ntimestep") - step0,
                 "wall_time": time.perf_counter() - t0,
             })
             print(f"step {step}: F11 {f[0, 0]:.3f} F12 {f[0, 1]:.3f}  "

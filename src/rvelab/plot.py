@@ -20,7 +20,7 @@ def plot_stress_path(result, png=None):
         scale, label = (1e-4, "GPa") if unit == "bar" else (1.0, unit)
         for name, g in h5.items():
             s = g["sigma"][:] * scale
-            step = np.arange(1, len(s) + 1)
+            step = np.arange(len(s))
             for (i, j), style in zip([(0, 0), (1, 1), (0, 1)], ["-o", "-s", "-^"]):
                 ax.plot(step, s[:, i, j], style, label=f"{name}: $\\sigma_{{{i + 1}{j + 1}}}$")
     ax.set_xlabel("load step")
