@@ -23,19 +23,28 @@ def clean_env():
     return env
 
 
-def test_lmp_runs_plain_deck_without_plugin_load(tmp_path):
+def run_deck(tmp_path, launcher=()):
     for name in ("linear_demo.lmp", "linear_demo.data", "linear_demo.frame"):
         shutil.copy(DECKS / name, tmp_path / name)
-    deck = (tmp_path / "linear_demo.lmp").read_text().splitlines()
-    assert not [ln for ln in deck if ln.strip().startswith("plugin")]
-    run = subprocess.run([str(BIN / "lmp"), "-in", "linear_demo.lmp", "-log", "none"], cwd=tmp_path,
-                         env=clean_env(), capture_output=True, text=True, timeout=300)
+    run = subprocess.run([*launcher, str(BIN / "lmp"), "-in", "linear_demo.lmp", "-log", "none"],
+                         cwd=tmp_path, env=clean_env(), capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     line = [ln for ln in run.stdout.splitlines() if ln.startswith("RVELAB sigma11")][0].split()
-    sigma11, volume = float(line[2]), float(line[4])
+    return float(line[2]), float(line[4])
+
+
+def test_lmp_runs_plain_deck_without_plugin_load(tmp_path):
+    deck = (DECKS / "linear_demo.lmp").read_text().splitlines()
+    assert not [ln for ln in deck if ln.strip().startswith("plugin")]
+    sigma11, volume = run_deck(tmp_path)
     # 2% compression of the relaxed free cluster: compressive stress, |v| = det F |V|
     assert sigma11 < 0
     assert volume == pytest.approx(0.98 * 100.46680408627203, rel=1e-12)
+    # the same deck on two MPI ranks (mpiexec of the mpich wheel)
+    (tmp_path / "mpi").mkdir()
+    sigma11_2, volume_2 = run_deck(tmp_path / "mpi", launcher=(str(BIN / "mpiexec"), "-n", "2"))
+    assert sigma11_2 == pytest.approx(sigma11, rel=1e-9)
+    assert volume_2 == volume
 
 
 def test_python_instance_has_fix_style():
