@@ -1,5 +1,5 @@
 """RVE builders: particle configurations with their boundary frames."""
 
-from rvelab.build.crystal import CrystalRVE, fcc_cube
+from rvelab.builders.crystal import CrystalRVE, fcc_cube
 
 __all__ = ["CrystalRVE", "fcc_cube"]

@@ -1,0 +1,1 @@
+"""Implementations of the RVE builders; the public API is :mod:`rvelab.build`."""
