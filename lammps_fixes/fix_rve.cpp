@@ -424,17 +424,7 @@ void FixRVE::evaluate_F()
     double *fk = &fbar[9 * k];
     std::memcpy(fk, f, sizeof(f));
     invert3(fk, &fbar_inv[9 * k]);
-    double *q = &fbar_qrot[4 * k];
-    if (dim == 2) {
-      const double phi = std::atan2(f[3] - f[1], f[0] + f[4]);
-      q[0] = std::cos(0.5 * phi);
-      q[1] = q[2] = 0.0;
-      q[3] = std::sin(0.5 * phi);
-    } else {
-      double r[9];
-      polar_rotation3(fk, r);
-      quat_from_matrix(r, q);
-    }
+    polar_quaternion(fk, dim, &fbar_qrot[4 * k]);
   }
   f_stale = 0;
 }
@@ -448,19 +438,10 @@ void FixRVE::remap_atoms(const std::vector<double> &fold)
 {
   std::vector<double> map(9 * nrve), qmap(4 * nrve);
   for (int k = 0; k < nrve; k++) {
-    double inv[9], r[9];
+    double inv[9];
     invert3(&fold[9 * k], inv);
     matmul3(&fbar[9 * k], inv, &map[9 * k]);
-    if (dim == 2) {
-      const double *m = &map[9 * k];
-      const double phi = std::atan2(m[3] - m[1], m[0] + m[4]);
-      qmap[4 * k] = std::cos(0.5 * phi);
-      qmap[4 * k + 1] = qmap[4 * k + 2] = 0.0;
-      qmap[4 * k + 3] = std::sin(0.5 * phi);
-    } else {
-      polar_rotation3(&map[9 * k], r);
-      quat_from_matrix(r, &qmap[4 * k]);
-    }
+    polar_quaternion(&map[9 * k], dim, &qmap[4 * k]);
   }
 
   double **x = atom->x;

@@ -111,6 +111,24 @@ inline void quat_from_matrix(const double *r, double *q)
   }
 }
 
+// unit quaternion (w >= 0) of the rotation R of the polar decomposition F = R U;
+// in 2D the in-plane rotation angle atan2(F21 - F12, F11 + F22), which is exact there
+inline void polar_quaternion(const double *f, int dim, double *q)
+{
+  if (dim == 2) {
+    const double phi = std::atan2(f[3] - f[1], f[0] + f[4]);
+    q[0] = std::cos(0.5 * phi);
+    q[1] = q[2] = 0.0;
+    q[3] = std::sin(0.5 * phi);
+  } else {
+    double r[9];
+    polar_rotation3(f, r);
+    quat_from_matrix(r, q);
+  }
+  if (q[0] < 0.0)
+    for (int c = 0; c < 4; c++) q[c] = -q[c];
+}
+
 // c = a b (Hamilton product)
 inline void quat_mul(const double *a, const double *b, double *c)
 {

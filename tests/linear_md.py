@@ -8,12 +8,12 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import rvelab  # noqa: E402
-from systems import fix_vector, lj_cube, surface_frame  # noqa: E402
+from rvelab.outputs import fix_vector  # noqa: E402
+from systems import lj_cube, surface_frame  # noqa: E402
 
 CHUNK, NCHUNK = 100, 4
 

@@ -77,8 +77,3 @@ def surface_frame(lmp, path, tol=1e-6):
         frame.write(path)
     return frame, x
 
-
-def fix_vector(lmp, fid, n=22):
-    from rvelab.outputs import fix_vector as fv
-
-    return fv(lmp, fid, n)

@@ -5,7 +5,8 @@ import pytest
 
 import rvelab
 from rvelab.errors import SetupError
-from systems import fix_vector, lj_cube, surface_frame
+from rvelab.outputs import fix_vector
+from systems import lj_cube, surface_frame
 
 
 def loaded_cube(lmp, tmp_path):

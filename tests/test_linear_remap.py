@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from systems import fix_vector, lj_cube, positions_by_tag, surface_frame
+from rvelab.outputs import fix_vector
+from systems import lj_cube, positions_by_tag, surface_frame
 
 
 def rotation(axis, angle):

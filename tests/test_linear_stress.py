@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from systems import fix_vector, lj_cube, lj_triangular, surface_frame
+from rvelab.outputs import fix_vector
+from systems import lj_cube, lj_triangular, surface_frame
 
 F_COMPRESS_SHEAR = np.array([[0.97, 0.02, 0.0], [0.0, 1.0, 0.01], [0.0, 0.0, 1.0]])
 
