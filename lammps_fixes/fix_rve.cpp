@@ -17,6 +17,7 @@
 #include "variable.h"
 
 #include "rve_math.h"
+#include "rve_spectrum.h"
 
 #include <cmath>
 #include <cstring>
@@ -35,10 +36,16 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
     eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
-    reduced(0), fconst_only(1), f_stale(1), callbacks_added(0)
+    centroid_flag(-1), guard_warn(0), reduced(0), nframe(0), f_variable(0), f_stale(1),
+    f_given(0), callbacks_added(0)
 {
-  identity3(fconst);
-  for (int j = 0; j < 9; j++) fvar_index[j] = -1;
+}
+
+bool FixRVE::FSpec::constant() const
+{
+  for (const auto &v : var)
+    if (!v.empty()) return false;
+  return true;
 }
 
 /* ----------------------------------------------------------------------
@@ -50,6 +57,9 @@ void FixRVE::construct(int narg, char **arg)
   if (narg < 5) utils::missing_cmd_args(FLERR, std::string("fix ") + style, error);
 
   std::string file;
+  FSpec fall;
+  identity3(fall.value);
+  for (int j = 0; j < 9; j++) fall.index[j] = -1;
   int iarg = 3;
   while (iarg < narg) {
     const std::string key = arg[iarg];
@@ -61,7 +71,8 @@ void FixRVE::construct(int narg, char **arg)
       if (iarg + 10 > narg)
         error->all(FLERR, "Fix {} ({}): keyword F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 "
                    "f33, got {}", id, style, narg - iarg - 1);
-      parse_F(iarg + 1, narg, arg);
+      fall = parse_F(iarg + 1, narg, arg);
+      f_given = 1;
       iarg += 10;
     } else if (key == "penalty") {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " penalty", error);
@@ -85,11 +96,23 @@ void FixRVE::construct(int narg, char **arg)
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " inertia", error);
       inertia_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (key == "stability") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " stability", error);
+      const std::string v = arg[iarg + 1];
+      if (v != "error" && v != "warn")
+        error->all(FLERR, "Fix {} ({}): stability must be error or warn, got '{}'", id, style, v);
+      guard_warn = (v == "warn");
+      iarg += 2;
+    } else if (key == "centroid" && centroid_flag >= 0) {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " centroid", error);
+      centroid_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else {
       const int used = parse_keyword(iarg, narg, arg);
       if (used == 0)
         error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, remap, "
-                   "inertia{}", id, style, key, extra_keywords());
+                   "inertia, stability{}{}", id, style, key, centroid_flag >= 0 ? ", centroid" : "",
+                   extra_keywords());
       iarg += used;
     }
   }
@@ -97,6 +120,10 @@ void FixRVE::construct(int narg, char **arg)
 
   read_frame(file);
   nrve = (int) frame.rves.size();
+  nframe = (int) frame.atoms.size();
+  fspec.assign(nrve, fall);
+  f_variable = !fall.constant();
+  if (!f_variable) check_F(fall.value, -1);
 
   fbar.assign(9 * nrve, 0.0);
   fbar_inv.assign(9 * nrve, 0.0);
@@ -108,6 +135,13 @@ void FixRVE::construct(int narg, char **arg)
   mx.assign(NMAX * nrve, 0.0);
   mx_all.assign(NMAX * nrve, 0.0);
   out.assign(NOUT * nrve, 0.0);
+  xframe.assign(3 * nframe, 0.0);
+  qframe.assign(4 * nframe, 0.0);
+  aframe.assign(3 * nframe, 0.0);
+  tframe.assign(3 * nframe, 0.0);
+  centroid_k.assign(nrve, 0.0);
+  centroid_mass.assign(nrve, 0.0);
+  centroid_ref.assign(3 * nrve, 0.0);
 
   // outputs: scalar = penalty energy, vector = outputs of RVE 1, array = one row per RVE
   scalar_flag = 1;
@@ -129,13 +163,6 @@ void FixRVE::construct(int narg, char **arg)
   peratom_freq = 1;
   restart_global = 1;
   restart_peratom = 1;
-
-  // constant F is checked now, variable F whenever it is evaluated
-  if (fconst_only) {
-    const double d = det3(fconst);
-    if (!(d > 0.0))
-      error->all(FLERR, "Fix {} ({}): det F must be > 0, got {}", id, style, d);
-  }
 
   FixRVE::grow_arrays(atom->nmax);
   assign_atoms();
@@ -179,36 +206,52 @@ int FixRVE::parse_keyword(int, int, char **)
    the 9 entries of F: numbers or v_name equal-style variables
 ------------------------------------------------------------------------- */
 
-void FixRVE::parse_F(int iarg, int narg, char **arg)
+FixRVE::FSpec FixRVE::parse_F(int iarg, int narg, char **arg)
 {
   if (iarg + 9 > narg)
     error->all(FLERR, "Fix {} ({}): F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 f33, got {}",
                id, style, narg - iarg);
-  fconst_only = 1;
+  FSpec spec;
   for (int j = 0; j < 9; j++) {
     const std::string word = arg[iarg + j];
     if (!utils::strmatch(word, "^v_") && !utils::is_double(word))
       error->all(FLERR, "Fix {} ({}): F needs 9 values f11 f12 f13 f21 f22 f23 f31 f32 f33 "
                  "(numbers or v_name), but {} is '{}'", id, style, FNAME[j], word);
     if (utils::strmatch(word, "^v_")) {
-      fvar[j] = word.substr(2);
-      fconst[j] = 0.0;
-      fconst_only = 0;
+      spec.var[j] = word.substr(2);
+      spec.value[j] = 0.0;
     } else {
-      fvar[j].clear();
-      fconst[j] = utils::numeric(FLERR, word, false, lmp);
+      spec.value[j] = utils::numeric(FLERR, word, false, lmp);
     }
+    spec.index[j] = -1;
   }
   if (dim == 2) {
     const int planar[5] = {2, 5, 6, 7, 8};
     for (int j : planar) {
       const double want = (j == 8) ? 1.0 : 0.0;
-      if (!fvar[j].empty() || fconst[j] != want)
+      if (!spec.var[j].empty() || spec.value[j] != want)
         error->all(FLERR, "Fix {} ({}): in 2D {} must be {} , got {}", id, style, FNAME[j], want,
                    arg[iarg + j]);
     }
   }
-  for (int j = 0; j < 9; j++) fvar_index[j] = fvar[j].empty() ? -1 : 0;
+  return spec;
+}
+
+/* ----------------------------------------------------------------------
+   a deformation gradient must have det F > 0 (and be planar in 2D);
+   k is the 0-based RVE, -1 if the same F goes to all
+------------------------------------------------------------------------- */
+
+void FixRVE::check_F(const double *f, int k)
+{
+  const std::string which = (k < 0 || nrve == 1) ? std::string() : fmt::format(" of RVE {}", k + 1);
+  const double d = det3(f);
+  if (!(d > 0.0))
+    error->all(FLERR, "Fix {} ({}): det F{} must be > 0, got {} (F = [{} {} {}; {} {} {}; {} {} {}])",
+               id, style, which, d, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
+  if (dim == 2 && (f[2] != 0.0 || f[5] != 0.0 || f[6] != 0.0 || f[7] != 0.0 || f[8] != 1.0))
+    error->all(FLERR, "Fix {} ({}): in 2D F13, F23, F31, F32 of F{} must be 0 and F33 = 1, got "
+               "{} {} {} {} {}", id, style, which, f[2], f[5], f[6], f[7], f[8]);
 }
 
 /* ----------------------------------------------------------------------
@@ -313,39 +356,209 @@ void FixRVE::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix {} ({}) does not support run_style respa", id, style);
 
-  for (int j = 0; j < 9; j++) {
-    if (fvar[j].empty()) continue;
-    fvar_index[j] = input->variable->find(fvar[j].c_str());
-    if (fvar_index[j] < 0)
-      error->all(FLERR, "Fix {} ({}): variable {} for {} does not exist", id, style, fvar[j], FNAME[j]);
-    if (!input->variable->equalstyle(fvar_index[j]))
-      error->all(FLERR, "Fix {} ({}): variable {} for {} must be equal-style", id, style, fvar[j],
-                 FNAME[j]);
-  }
+  for (int k = 0; k < nrve; k++)
+    for (int j = 0; j < 9; j++) {
+      FSpec &sp = fspec[k];
+      if (sp.var[j].empty()) continue;
+      sp.index[j] = input->variable->find(sp.var[j].c_str());
+      if (sp.index[j] < 0)
+        error->all(FLERR, "Fix {} ({}): variable {} for {} does not exist", id, style, sp.var[j],
+                   FNAME[j]);
+      if (!input->variable->equalstyle(sp.index[j]))
+        error->all(FLERR, "Fix {} ({}): variable {} for {} must be equal-style", id, style,
+                   sp.var[j], FNAME[j]);
+    }
 
   if (rotation_flag && !(atom->omega_flag && atom->torque_flag))
     error->all(FLERR, "Fix {} ({}): rotation constraint needs an atom style with omega and torque "
                "(atom_style sphere); use 'rotate free' otherwise", id, style);
 
-  // a default penalty is the stiffest one with omega dt = 0.5 for the lightest frame atom;
-  // chosen once, then kept (and written to restart files) so a changed timestep does not
-  // silently change the constraint
-  if (eps_f_auto) {
-    const double m = frame_mass_min();
-    const double dt = update->dt;
-    eps_f = m * (0.5 / dt) * (0.5 / dt);
+  gather_reference();
+  std::vector<Mode> modes;
+  penalty_modes(modes);
+  choose_penalties(modes);
+  // the minimizer takes no time steps: only runs are guarded
+  if (update->whichflag == 1) check_stability(modes);
+}
+
+/* ----------------------------------------------------------------------
+   default penalties put the stiffest mode at omega dt = 0.5. They are chosen
+   once, then kept (and written to restart files) so a changed timestep does
+   not silently change the constraint. The centroid spring gets the
+   frequency of the stiffest translational mode, so it adds no new limit.
+------------------------------------------------------------------------- */
+
+void FixRVE::choose_penalties(const std::vector<Mode> &modes)
+{
+  double lam_f = 0.0, lam_c = 0.0;
+  std::string name_f, name_c;
+  for (const Mode &m : modes) {
+    if (m.rotational && m.lambda > lam_c) lam_c = m.lambda, name_c = m.name;
+    if (!m.rotational && m.lambda > lam_f) lam_f = m.lambda, name_f = m.name;
+  }
+  const double w2 = (0.5 / update->dt) * (0.5 / update->dt);
+  if (eps_f_auto && lam_f > 0.0) {
+    eps_f = w2 / lam_f;
     eps_f_auto = 0;
     if (comm->me == 0)
-      utils::logmesg(lmp, "Fix {} ({}): penalty eps_f = {:.8g} (omega dt = 0.5 for mass {:.6g}, "
-                     "dt {:.6g})\n", id, style, eps_f, m, dt);
+      utils::logmesg(lmp, "Fix {} ({}): penalty eps_f = {:.8g} (omega dt = 0.5 for the {} mode, "
+                     "dt {:.6g})\n", id, style, eps_f, name_f, update->dt);
   }
-  if (rotation_flag && eps_c_auto) {
-    eps_c = eps_f * frame_radius_sq_mean();
+  if (rotation_flag && eps_c_auto && lam_c > 0.0) {
+    eps_c = w2 / lam_c;
     eps_c_auto = 0;
     if (comm->me == 0)
-      utils::logmesg(lmp, "Fix {} ({}): rotational penalty eps_c = {:.8g} (eps_f <r^2>)\n", id,
-                     style, eps_c);
+      utils::logmesg(lmp, "Fix {} ({}): rotational penalty eps_c = {:.8g} (omega dt = 0.5 for the "
+                     "{} mode)\n", id, style, eps_c, name_c);
   }
+  for (int k = 0; k < nrve; k++) centroid_k[k] = centroid_mass[k] * eps_f * lam_f;
+}
+
+/* ----------------------------------------------------------------------
+   explicit integration of a penalty mode is stable only if omega dt < 2
+------------------------------------------------------------------------- */
+
+void FixRVE::check_stability(const std::vector<Mode> &modes)
+{
+  const double dt = update->dt;
+  for (const Mode &m : modes) {
+    const double eps = m.rotational ? eps_c : eps_f;
+    const double wdt = std::sqrt(eps * m.lambda) * dt;
+    if (!(wdt >= 2.0)) continue;
+    const std::string msg = fmt::format(
+        "Fix {} ({}): penalty unstable for the timestep: {} mode omega*dt = {:.6g} >= 2 ({} = {:.8g}, "
+        "dt = {:.8g}); the largest stable {} is {:.8g} for this dt, the largest stable dt {:.8g} "
+        "for this {}", id, style, m.name, wdt, m.rotational ? "eps_c" : "eps_f", eps, dt,
+        m.rotational ? "eps_c" : "eps_f", 4.0 / (m.lambda * dt * dt), 2.0 / std::sqrt(eps * m.lambda),
+        m.rotational ? "eps_c" : "eps_f");
+    if (guard_warn) {
+      if (comm->me == 0) error->warning(FLERR, msg);
+    } else {
+      error->all(FLERR, msg + " (keyword 'stability warn' only warns)");
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   reference positions, masses and radii of all frame atoms on every rank;
+   frame mass and mass-weighted reference centroid of each RVE
+------------------------------------------------------------------------- */
+
+void FixRVE::gather_reference()
+{
+  const int w = 5;
+  std::vector<double> buf(w * nframe, 0.0), all(w * nframe);
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    double *b = &buf[w * ((int) state[i][FRAME] - 1)];
+    for (int c = 0; c < 3; c++) b[c] = state[i][SX + c];
+    b[3] = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
+    b[4] = atom->radius ? atom->radius[i] : 0.0;
+  }
+  MPI_Allreduce(buf.data(), all.data(), w * nframe, MPI_DOUBLE, MPI_SUM, world);
+  Xframe.assign(3 * nframe, 0.0);
+  mframe.assign(nframe, 0.0);
+  rframe.assign(nframe, 0.0);
+  std::fill(centroid_mass.begin(), centroid_mass.end(), 0.0);
+  std::fill(centroid_ref.begin(), centroid_ref.end(), 0.0);
+  for (int q = 0; q < nframe; q++) {
+    for (int c = 0; c < 3; c++) Xframe[3 * q + c] = all[w * q + c];
+    mframe[q] = all[w * q + 3];
+    rframe[q] = all[w * q + 4];
+    const int k = frame.atoms[q].rve;
+    centroid_mass[k] += mframe[q];
+    for (int c = 0; c < 3; c++) centroid_ref[3 * k + c] += mframe[q] * Xframe[3 * q + c];
+  }
+  for (int k = 0; k < nrve; k++)
+    for (int c = 0; c < 3; c++) centroid_ref[3 * k + c] /= centroid_mass[k];
+}
+
+/* ----------------------------------------------------------------------
+   current unwrapped positions (and orientations) of all frame atoms
+------------------------------------------------------------------------- */
+
+void FixRVE::gather_current(bool orientations)
+{
+  const int w = orientations ? 7 : 3;
+  std::vector<double> buf(w * nframe, 0.0), all(w * nframe);
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    double *b = &buf[w * ((int) state[i][FRAME] - 1)];
+    unwrapped(i, b);
+    if (orientations)
+      for (int c = 0; c < 4; c++) b[3 + c] = state[i][QW + c];
+  }
+  MPI_Allreduce(buf.data(), all.data(), w * nframe, MPI_DOUBLE, MPI_SUM, world);
+  for (int q = 0; q < nframe; q++) {
+    for (int c = 0; c < 3; c++) xframe[3 * q + c] = all[w * q + c];
+    if (orientations)
+      for (int c = 0; c < 4; c++) qframe[4 * q + c] = all[w * q + 3 + c];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   spring c = kappa/2 |xc - O - F (Xc - O)|^2 on the mass-weighted frame
+   centroid xc of each RVE. P and S leave rigid translation free; this holds
+   it without touching the other modes: in mass-weighted coordinates the
+   uniform translation is a null vector of the link and traction operators.
+------------------------------------------------------------------------- */
+
+void FixRVE::add_centroid_forces()
+{
+  if (centroid_flag != 1) return;
+  std::vector<double> xc(3 * nrve, 0.0);
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    for (int c = 0; c < 3; c++) xc[3 * k + c] += mframe[q] * xframe[3 * q + c];
+  }
+  std::vector<double> d(3 * nrve);
+  for (int k = 0; k < nrve; k++) {
+    const double *o = frame.rves[k].origin;
+    double rel[3], t[3];
+    for (int c = 0; c < 3; c++) rel[c] = centroid_ref[3 * k + c] - o[c];
+    matvec3(&fbar[9 * k], rel, t);
+    double e = 0.0;
+    for (int c = 0; c < 3; c++) {
+      d[3 * k + c] = xc[3 * k + c] / centroid_mass[k] - o[c] - t[c];
+      if (dim == 2 && c == 2) d[3 * k + c] = 0.0;
+      e += d[3 * k + c] * d[3 * k + c];
+    }
+    tally_energy_once(k, 0.5 * centroid_k[k] * e);
+  }
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    const double s = centroid_k[k] * mframe[q] / centroid_mass[k];
+    for (int c = 0; c < 3; c++) aframe[3 * q + c] -= s * d[3 * k + c];
+  }
+}
+
+/* ----------------------------------------------------------------------
+   add the gathered constraint forces (and torques) to the owned frame atoms
+------------------------------------------------------------------------- */
+
+void FixRVE::apply_frame_forces(bool torques)
+{
+  double **f = atom->f;
+  double **torque = atom->torque;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    const int q = (int) state[i][FRAME] - 1;
+    const int k = (int) state[i][RVE] - 1;
+    const double *a = &aframe[3 * q];
+    for (int c = 0; c < 3; c++) f[i][c] += a[c];
+    tally_support(k, a, &xframe[3 * q]);
+    if (torques) {
+      const double *t = &tframe[3 * q];
+      if (dim == 2) torque[i][2] += t[2];
+      else
+        for (int c = 0; c < 3; c++) torque[i][c] += t[c];
+    }
+  }
+}
+
+void FixRVE::tally_energy_once(int k, double e)
+{
+  if (comm->me == 0) acc[NACC * k + AENERGY] += e;
 }
 
 /* ----------------------------------------------------------------------
@@ -407,25 +620,17 @@ void FixRVE::post_integrate()
 
 void FixRVE::evaluate_F()
 {
-  double f[9];
-  if (!fconst_only) modify->clearstep_compute();
-  for (int j = 0; j < 9; j++)
-    f[j] = fvar[j].empty() ? fconst[j] : input->variable->compute_equal(fvar_index[j]);
-  if (!fconst_only) modify->addstep_compute(update->ntimestep + 1);
-
-  const double d = det3(f);
-  if (!(d > 0.0))
-    error->all(FLERR, "Fix {} ({}): det F must be > 0, got {} (F = [{} {} {}; {} {} {}; {} {} {}])",
-               id, style, d, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
-  if (dim == 2 && (f[2] != 0.0 || f[5] != 0.0 || f[6] != 0.0 || f[7] != 0.0 || f[8] != 1.0))
-    error->all(FLERR, "Fix {} ({}): in 2D F13, F23, F31, F32 must be 0 and F33 = 1", id, style);
-
+  if (f_variable) modify->clearstep_compute();
   for (int k = 0; k < nrve; k++) {
+    const FSpec &sp = fspec[k];
     double *fk = &fbar[9 * k];
-    std::memcpy(fk, f, sizeof(f));
+    for (int j = 0; j < 9; j++)
+      fk[j] = sp.var[j].empty() ? sp.value[j] : input->variable->compute_equal(sp.index[j]);
+    check_F(fk, k);
     invert3(fk, &fbar_inv[9 * k]);
     polar_quaternion(fk, dim, &fbar_qrot[4 * k]);
   }
+  if (f_variable) modify->addstep_compute(update->ntimestep + 1);
   f_stale = 0;
 }
 
@@ -474,7 +679,7 @@ void FixRVE::remap_atoms(const std::vector<double> &fold)
 
 void FixRVE::compute_constraint()
 {
-  if (!fconst_only || f_stale) evaluate_F();
+  if (f_variable || f_stale) evaluate_F();
   fprev = fbar;
   std::fill(acc.begin(), acc.end(), 0.0);
   std::fill(mx.begin(), mx.end(), 0.0);
@@ -564,21 +769,63 @@ double FixRVE::compute_array(int i, int j)
 }
 
 /* ----------------------------------------------------------------------
-   fix_modify ID F f11 ... f33
+   fix_modify ID F [k] f11 ... f33: F of all RVEs or of RVE k (1-based)
 ------------------------------------------------------------------------- */
 
 int FixRVE::modify_param(int narg, char **arg)
 {
-  if (strcmp(arg[0], "F") == 0) {
-    parse_F(1, narg, arg);
-    if (fconst_only) {
-      const double d = det3(fconst);
-      if (!(d > 0.0)) error->all(FLERR, "Fix {} ({}): det F must be > 0, got {}", id, style, d);
-    }
-    f_stale = 1;
-    return 10;
+  if (strcmp(arg[0], "F") != 0) return 0;
+  int first = 0, last = nrve - 1, iarg = 1;
+  if (narg == 11) {
+    const int k = utils::inumeric(FLERR, arg[1], false, lmp);
+    if (k < 1 || k > nrve)
+      error->all(FLERR, "Fix {} ({}): fix_modify F: RVE index must be in 1..{}, got {}", id, style,
+                 nrve, arg[1]);
+    first = last = k - 1;
+    iarg = 2;
+  } else if (narg != 10) {
+    error->all(FLERR, "Fix {} ({}): fix_modify F needs [k] f11 f12 f13 f21 f22 f23 f31 f32 f33 "
+               "(9 values, optionally after an RVE index 1..{}), got {} values", id, style, nrve,
+               narg - 1);
   }
-  return 0;
+  const FSpec spec = parse_F(iarg, narg, arg);
+  if (spec.constant()) check_F(spec.value, first == last ? first : -1);
+  for (int k = first; k <= last; k++) fspec[k] = spec;
+  f_variable = 0;
+  for (const FSpec &sp : fspec)
+    if (!sp.constant()) f_variable = 1;
+  f_stale = 1;
+  return iarg + 9;
+}
+
+/* ----------------------------------------------------------------------
+   library access: constant F for n RVEs from first (0-based), n x 9
+------------------------------------------------------------------------- */
+
+void FixRVE::set_F_constant(int first, int n, const double *f)
+{
+  if (first < 0 || n < 0 || first + n > nrve)
+    error->all(FLERR, "Fix {} ({}): F for RVEs {}..{} requested, the fix has RVEs 1..{}", id, style,
+               first + 1, first + n, nrve);
+  for (int k = 0; k < n; k++) check_F(&f[9 * k], first + k);
+  for (int k = 0; k < n; k++) {
+    FSpec &sp = fspec[first + k];
+    for (int j = 0; j < 9; j++) {
+      sp.value[j] = f[9 * k + j];
+      sp.var[j].clear();
+      sp.index[j] = -1;
+    }
+  }
+  f_variable = 0;
+  for (const FSpec &sp : fspec)
+    if (!sp.constant()) f_variable = 1;
+  f_stale = 1;
+}
+
+void FixRVE::copy_outputs(double *dst)
+{
+  reduce_outputs();
+  std::memcpy(dst, out.data(), sizeof(double) * out.size());
 }
 
 /* ----------------------------------------------------------------------
@@ -613,40 +860,19 @@ void FixRVE::tally_max(int k, int which, double v)
   if (v > m) m = v;
 }
 
-double FixRVE::frame_mass_min()
-{
-  double m = 1.0e300;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
-    const double mi = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
-    if (mi < m) m = mi;
-  }
-  double m_all;
-  MPI_Allreduce(&m, &m_all, 1, MPI_DOUBLE, MPI_MIN, world);
-  return m_all;
-}
-
-double FixRVE::frame_radius_sq_mean()
-{
-  double s[2] = {0.0, 0.0}, s_all[2];
-  if (atom->radius)
-    for (int i = 0; i < atom->nlocal; i++) {
-      if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
-      s[0] += atom->radius[i] * atom->radius[i];
-      s[1] += 1.0;
-    }
-  MPI_Allreduce(s, s_all, 2, MPI_DOUBLE, MPI_SUM, world);
-  return s_all[1] > 0.0 ? s_all[0] / s_all[1] : 0.0;
-}
-
 /* ----------------------------------------------------------------------
-   global restart state: penalties and the F the atoms follow
+   global restart state: penalties, the F the atoms follow, and the constant
+   F of each RVE (set by fix_modify or the library; variables are not stored)
 ------------------------------------------------------------------------- */
 
 void FixRVE::write_restart(FILE *fp)
 {
   std::vector<double> list = {(double) nrve, eps_f, eps_c, (double) eps_f_auto, (double) eps_c_auto};
   list.insert(list.end(), fprev.begin(), fprev.end());
+  for (int k = 0; k < nrve; k++) {
+    list.push_back(fspec[k].constant() ? 1.0 : 0.0);
+    list.insert(list.end(), fspec[k].value, fspec[k].value + 9);
+  }
   if (comm->me == 0) {
     const int size = (int) (list.size() * sizeof(double));
     fwrite(&size, sizeof(int), 1, fp);
@@ -671,6 +897,20 @@ void FixRVE::restart(char *buf)
     eps_c_auto = 0;
   }
   fprev.assign(list + 5, list + 5 + 9 * nrve);
+  // an F given in the new fix command wins over the stored one
+  if (f_given) return;
+  const double *stored = list + 5 + 9 * nrve;
+  for (int k = 0; k < nrve; k++, stored += 10) {
+    if (stored[0] == 0.0) continue;
+    for (int j = 0; j < 9; j++) {
+      fspec[k].value[j] = stored[1 + j];
+      fspec[k].var[j].clear();
+    }
+  }
+  f_variable = 0;
+  for (const FSpec &sp : fspec)
+    if (!sp.constant()) f_variable = 1;
+  f_stale = 1;
 }
 
 /* ----------------------------------------------------------------------

@@ -6,7 +6,13 @@
    frame atoms q and groups atoms into RVEs by tag range. Per atom the fix
    keeps its reference position X, an orientation quaternion (sphere atoms)
    and its frame and RVE index; per RVE the deformation gradient F and the
-   outputs. A derived class only computes its constraint forces.
+   outputs. A derived class computes its constraint forces and names its
+   penalty modes (for the stability guard and the default penalties).
+
+   Constraints that couple frame atoms (P, S) read the frame of all RVEs
+   gathered on every rank by one reduction of O(M) numbers per step, so no
+   partner atom has to be a ghost and the forces do not depend on the
+   domain decomposition.
 ------------------------------------------------------------------------- */
 
 #ifndef RVELAB_FIX_RVE_H
@@ -43,6 +49,12 @@ class FixRVE : public Fix {
   double compute_array(int, int) override;
   int modify_param(int, char **) override;
 
+  // library access (rve_library.cpp): F of RVEs first..first+n-1 (0-based) as
+  // constants, n x 9 row-major; outputs of all RVEs, nrve x NOUT (collective)
+  int rve_count() const { return nrve; }
+  void set_F_constant(int first, int n, const double *f);
+  void copy_outputs(double *dst);
+
   void write_restart(FILE *) override;
   void restart(char *) override;
   void grow_arrays(int) override;
@@ -63,10 +75,15 @@ class FixRVE : public Fix {
 
   double **state;    // per-atom state, NSTATE columns
 
-  // deformation gradient: each of the 9 entries a constant or an equal-style variable
-  double fconst[9];                  // constant entries
-  std::string fvar[9];               // variable names ("" = constant)
-  int fvar_index[9];                 // variable indices, looked up in init()
+  // deformation gradient of each RVE: each of the 9 entries a constant or an
+  // equal-style variable
+  struct FSpec {
+    double value[9];         // constant entries
+    std::string var[9];      // variable names ("" = constant)
+    int index[9];            // variable indices, looked up in init()
+    bool constant() const;
+  };
+  std::vector<FSpec> fspec;          // one per RVE
   std::vector<double> fbar;          // current F per RVE, nrve x 9 row-major
   std::vector<double> fbar_inv;      // inverse of fbar
   std::vector<double> fbar_qrot;     // unit quaternion of the polar rotation of fbar, nrve x 4
@@ -77,6 +94,8 @@ class FixRVE : public Fix {
   int remap_flag;          // 1: affine map of all RVE atoms when F changes between runs
   int inertia_flag;        // 1: include -sum m a (x) x in the stress
   int rotation_flag;       // 1: frame orientations are tracked and penalised
+  int centroid_flag;       // 1: spring on the frame centroid, 0: none, -1: not offered
+  int guard_warn;          // 1: an unstable penalty only warns
 
   // per-RVE sums of one step: support sum a (x) (x-O), energy, inertia sum f (x) (x-O)
   enum { ASUP = 0, AENERGY = 9, AINERTIA = 10, NACC = 19 };
@@ -85,6 +104,22 @@ class FixRVE : public Fix {
   std::vector<double> mx, mx_all;      // nrve x NMAX, local and reduced
   std::vector<double> out;             // nrve x NOUT outputs
   int reduced;                         // 1 once outputs of this step are reduced
+
+  // frame atoms of all RVEs, indexed like frame.atoms, the same on every rank
+  int nframe;                                // M
+  std::vector<double> xframe, qframe;        // current unwrapped positions M x 3, orientations M x 4
+  std::vector<double> Xframe, mframe, rframe;    // reference positions, masses, radii
+  std::vector<double> aframe, tframe;        // constraint forces and torques to apply, M x 3
+  std::vector<double> centroid_k;            // centroid spring stiffness per RVE
+  std::vector<double> centroid_mass;         // frame mass per RVE
+  std::vector<double> centroid_ref;          // mass-weighted reference frame centroid, nrve x 3
+
+  // a penalty mode: omega^2 = eps * lambda (eps = eps_c if rotational, else eps_f)
+  struct Mode {
+    std::string name;
+    double lambda;
+    int rotational;
+  };
 
   // --- hooks for the derived constraints ---
   // parse the arguments and set up per-atom state; called by the derived constructor
@@ -99,21 +134,31 @@ class FixRVE : public Fix {
   virtual void apply_constraint() = 0;
   // volume |v| of RVE k in the current configuration
   virtual double current_volume(int k);
+  // the stiffest penalty modes, after gather_reference(); called in init()
+  virtual void penalty_modes(std::vector<Mode> &modes) = 0;
 
   // helpers for apply_constraint()
   void unwrapped(int i, double *xu) const;    // unwrapped position of local atom i
   void target_position(int i, double *xt) const;    // O + F (X - O) of local atom i
   void tally_support(int k, const double *a, const double *xu);
   void tally_energy(int k, double e) { acc[NACC * k + AENERGY] += e; }
+  // energy computed identically on every rank from gathered data: count it once
+  void tally_energy_once(int k, double e);
   void tally_max(int k, int which, double v);
-  double frame_radius_sq_mean();    // mean squared radius of frame atoms (all ranks)
-  double frame_mass_min();          // smallest frame atom mass (all ranks)
+  void gather_current(bool orientations);    // xframe (and qframe) from the owned frame atoms
+  void add_centroid_forces();                // spring holding each RVE's frame centroid at F X_c
+  void apply_frame_forces(bool torques);     // add aframe (tframe) to owned atoms, tally support
+  static double inertia(double m, double r) { return 0.4 * m * r * r; }    // solid sphere
 
   const char *style_name() const { return style; }
 
  private:
-  void parse_F(int iarg, int narg, char **arg);
+  FSpec parse_F(int iarg, int narg, char **arg);
+  void check_F(const double *f, int k);
   void evaluate_F();
+  void gather_reference();
+  void choose_penalties(const std::vector<Mode> &modes);
+  void check_stability(const std::vector<Mode> &modes);
   void assign_atoms();
   void check_frame_atoms();
   void remap_atoms(const std::vector<double> &fold);
@@ -121,8 +166,9 @@ class FixRVE : public Fix {
   void reduce_outputs();
   void read_frame(const std::string &file);
   std::vector<double> fprev;    // F the atoms currently follow (identity at creation), nrve x 9
-  int fconst_only;              // 1 if no entry of F is a variable
+  int f_variable;               // 1 if an entry of some RVE's F is a variable
   int f_stale;                  // 1 if fbar must be re-evaluated from constant entries
+  int f_given;                  // 1 if the fix command gave F (it then wins over a restart)
   int callbacks_added;          // 1 once the per-atom callbacks are registered
 };
 

@@ -9,6 +9,7 @@
 
 #include "rve_math.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -83,4 +84,20 @@ void FixRVELinear::apply_constraint()
     for (int c = 0; c < 3; c++) torque[i][c] += tq[c];
     tally_max(k, MROT, theta);
   }
+}
+
+/* ----------------------------------------------------------------------
+   every frame atom has its own spring: omega^2 = eps_f / m_q, eps_c / I_q
+------------------------------------------------------------------------- */
+
+void FixRVELinear::penalty_modes(std::vector<Mode> &modes)
+{
+  double lam_f = 0.0, lam_c = 0.0;
+  for (int q = 0; q < nframe; q++) {
+    lam_f = std::max(lam_f, 1.0 / mframe[q]);
+    const double moment = inertia(mframe[q], rframe[q]);
+    if (moment > 0.0) lam_c = std::max(lam_c, 1.0 / moment);
+  }
+  modes.push_back({"translation (eps_f/m)", lam_f, 0});
+  if (rotation_flag) modes.push_back({"rotation (eps_c/I, I = 0.4 m r^2)", lam_c, 1});
 }

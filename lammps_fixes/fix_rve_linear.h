@@ -28,6 +28,7 @@ class FixRVELinear : public FixRVE {
   int parse_keyword(int, int, char **) override;
   const char *extra_keywords() const override { return ", rotate"; }
   void apply_constraint() override;
+  void penalty_modes(std::vector<Mode> &modes) override;
 };
 
 }    // namespace LAMMPS_NS

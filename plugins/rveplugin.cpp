@@ -7,6 +7,8 @@
 #include "lammpsplugin.h"
 
 #include "fix_rve_linear.h"
+#include "fix_rve_periodic.h"
+#include "fix_rve_traction.h"
 
 #include <cstdio>
 #include <dlfcn.h>
@@ -37,6 +39,10 @@ struct Style {
 static const Style STYLES[] = {
     {"rve/linear", "linear-displacement (D) frame constraint",
      (lammpsplugin_factory2 *) &fix_creator<FixRVELinear>},
+    {"rve/periodic", "periodic (P) frame constraint",
+     (lammpsplugin_factory2 *) &fix_creator<FixRVEPeriodic>},
+    {"rve/traction", "uniform-traction (S) frame constraint",
+     (lammpsplugin_factory2 *) &fix_creator<FixRVETraction>},
 };
 
 // The plugin's C++ classes depend on the exact layout of LAMMPS's classes, so

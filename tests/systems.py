@@ -77,3 +77,66 @@ def surface_frame(lmp, path, tol=1e-6):
         frame.write(path)
     return frame, x
 
+
+
+def _fcc_face_facets(ij, nx, ny):
+    """Triangles of an fcc cube face: 4 per cell, around the cell's face-centre atom.
+
+    ``ij`` maps doubled in-face lattice coordinates (2i, 2j) to atom indices.
+    """
+    tris = []
+    for i in range(0, 2 * nx, 2):
+        for j in range(0, 2 * ny, 2):
+            c = ij[(i + 1, j + 1)]
+            ring = [ij[(i, j)], ij[(i + 2, j)], ij[(i + 2, j + 2)], ij[(i, j + 2)]]
+            tris += [[c, ring[k], ring[(k + 1) % 4]] for k in range(4)]
+    return tris
+
+
+def fcc_box_frame(lmp, path, a, periodic=True, tol=0.3):
+    """Frame of an fcc block (lattice constant a): surface atoms, P links, S facets and area vectors.
+
+    Lattice sites are found by rounding the current positions (which may be
+    relaxed, so a only has to give the number of cells) to half cells; facets and area vectors use the current
+    positions, so a fix defined now sees sum X (x) A = |V| 1 exactly.
+    """
+    tags, x = positions_by_tag(lmp)
+    lo, span = x.min(axis=0), np.ptp(x, axis=0)
+    half = 2 * np.rint(span / a) * (x - lo) / span  # in half cells of the (relaxed) block
+    s = np.rint(half).astype(int)
+    assert np.abs(half - s).max() < tol, "positions too far from the fcc lattice"
+    n = s.max(axis=0)
+    on = np.any((s == 0) | (s == n), axis=1)
+    site = {tuple(p): i for i, p in enumerate(s)}
+    # P: every site with a coordinate on a far face is linked to its copy on the near faces
+    links = []
+    for i in np.nonzero(on)[0]:
+        far = s[i] == n
+        if far.any():
+            links.append([tags[site[tuple(np.where(far, 0, s[i]))]], tags[i]])
+    # S: closed surface of the six faces, outward
+    facets = []
+    centre = x.mean(axis=0)
+    for axis in range(3):
+        u, v = [d for d in range(3) if d != axis]
+        for side in (0, n[axis]):
+            ij = {(p[u], p[v]): i for i, p in enumerate(s) if p[axis] == side}
+            for t in _fcc_face_facets(ij, n[u] // 2, n[v] // 2):
+                nrm = np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]])
+                if np.dot(nrm, x[t[0]] - centre) < 0:
+                    t = [t[0], t[2], t[1]]
+                facets.append(t)
+    facets = np.array(facets)
+    area = np.zeros((len(x), 3))
+    for t in facets:
+        nrm = 0.5 * np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]])
+        area[t] += nrm / 3.0
+    vol = np.einsum("fi,fi->f", x[facets[:, 0]] - centre,
+                    np.cross(x[facets[:, 1]] - centre, x[facets[:, 2]] - centre)).sum() / 6.0
+    index = -np.ones(len(x), dtype=int)
+    index[on] = np.arange(on.sum())
+    frame = Frame(3, [RVEInfo(float(vol), tuple(centre), (1, len(tags)))], tags[on],
+                  area=area[on], links=links if periodic else np.zeros((0, 2)), facets=tags[facets])
+    if lmp.extract_setting("world_rank") == 0:
+        frame.write(path)
+    return frame, x

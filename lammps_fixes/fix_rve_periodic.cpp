@@ -1,0 +1,140 @@
+/* ----------------------------------------------------------------------
+   rvelab: fix rve/periodic
+------------------------------------------------------------------------- */
+
+#include "fix_rve_periodic.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "utils.h"
+
+#include "rve_math.h"
+#include "rve_spectrum.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+using namespace LAMMPS_NS;
+using namespace RVEMath;
+
+/* ---------------------------------------------------------------------- */
+
+FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
+    FixRVE(lmp, narg, arg), rotate(ROT_UNSET)
+{
+  centroid_flag = 1;
+  construct(narg, arg);
+  const bool spins = atom->omega_flag && atom->torque_flag;
+  if (rotate == ROT_UNSET) rotate = spins ? ROT_PERIODIC : ROT_FREE;
+  rotation_flag = (rotate == ROT_PERIODIC);
+
+  std::vector<int> linked(nframe, 0), nlinks(nrve, 0);
+  for (const auto &l : frame.links) {
+    const int m = frame.index.at(l.minus), p = frame.index.at(l.plus);
+    link_minus.push_back(m);
+    link_plus.push_back(p);
+    linked[m] = linked[p] = 1;
+    nlinks[frame.atoms[m].rve]++;
+  }
+  for (int k = 0; k < nrve; k++)
+    if (nlinks[k] == 0)
+      error->all(FLERR, "Fix {} (rve/periodic): frame file {} gives no links for RVE {}; the "
+                 "periodic constraint needs 'tag_minus tag_plus' pairs in a Links section", id,
+                 frame.file, k + 1);
+  int unlinked = 0;
+  for (int q = 0; q < nframe; q++) unlinked += !linked[q];
+  if (unlinked && comm->me == 0)
+    error->warning(FLERR, "Fix {} (rve/periodic): {} frame atoms of frame file {} are in no link "
+                   "and so not constrained", id, unlinked, frame.file);
+}
+
+/* ----------------------------------------------------------------------
+   rotate periodic|free
+------------------------------------------------------------------------- */
+
+int FixRVEPeriodic::parse_keyword(int iarg, int narg, char **arg)
+{
+  if (strcmp(arg[iarg], "rotate") != 0) return 0;
+  if (iarg + 2 > narg) error->all(FLERR, "Fix {} (rve/periodic): rotate needs a value periodic or free", id);
+  if (strcmp(arg[iarg + 1], "periodic") == 0) rotate = ROT_PERIODIC;
+  else if (strcmp(arg[iarg + 1], "free") == 0) rotate = ROT_FREE;
+  else
+    error->all(FLERR, "Fix {} (rve/periodic): rotate must be periodic or free, got '{}'", id,
+               arg[iarg + 1]);
+  return 2;
+}
+
+/* ----------------------------------------------------------------------
+   per link r = x+ - x- - F (X+ - X-): a+ = -eps_f r, a- = +eps_f r;
+   relative rotation q+ q-^* penalised by eps_c (1 - cos theta), torque on
+   + and its opposite on -. Every rank evaluates all links on the gathered
+   frame and adds the result to the atoms it owns.
+------------------------------------------------------------------------- */
+
+void FixRVEPeriodic::apply_constraint()
+{
+  gather_current(rotation_flag);
+  std::fill(aframe.begin(), aframe.end(), 0.0);
+  std::fill(tframe.begin(), tframe.end(), 0.0);
+
+  const int nlink = (int) link_minus.size();
+  for (int l = 0; l < nlink; l++) {
+    const int m = link_minus[l], p = link_plus[l];
+    const int k = frame.atoms[m].rve;
+    double dX[3], fdX[3], r[3];
+    for (int c = 0; c < 3; c++) dX[c] = Xframe[3 * p + c] - Xframe[3 * m + c];
+    matvec3(&fbar[9 * k], dX, fdX);
+    double r2 = 0.0;
+    for (int c = 0; c < 3; c++) {
+      r[c] = xframe[3 * p + c] - xframe[3 * m + c] - fdX[c];
+      if (dim == 2 && c == 2) r[c] = 0.0;
+      aframe[3 * p + c] -= eps_f * r[c];
+      aframe[3 * m + c] += eps_f * r[c];
+      r2 += r[c] * r[c];
+    }
+    tally_energy_once(k, 0.5 * eps_f * r2);
+    tally_max(k, MRESID, std::sqrt(r2));
+
+    if (!rotation_flag) continue;
+    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, theta;
+    quat_mul_conj(&qframe[4 * p], &qframe[4 * m], qrel);
+    tally_energy_once(k, rotation_penalty(qrel, eps_c, tq, theta));
+    // tq is along the rotation axis of qrel, which the rotation leaves
+    // unchanged, so the torque on - is exactly -tq
+    for (int c = 0; c < 3; c++) {
+      tframe[3 * p + c] += tq[c];
+      tframe[3 * m + c] -= tq[c];
+    }
+    tally_max(k, MROT, theta);
+  }
+  add_centroid_forces();
+  apply_frame_forces(rotation_flag);
+}
+
+/* ----------------------------------------------------------------------
+   the link springs form a graph: omega^2 = eps lambda_max of its Laplacian
+   weighted by 1/sqrt(m_i m_j) (moments of inertia for rotations)
+------------------------------------------------------------------------- */
+
+void FixRVEPeriodic::penalty_modes(std::vector<Mode> &modes)
+{
+  std::vector<std::pair<int, int>> edges;
+  for (size_t l = 0; l < link_minus.size(); l++) edges.emplace_back(link_minus[l], link_plus[l]);
+  const auto tr = RVESpectrum::graph_lambda_max(nframe, edges, mframe);
+  if (!tr.exact && comm->me == 0)
+    utils::logmesg(lmp, "Fix {} (rve/periodic): a group of {} linked atoms is too large for the "
+                   "exact link frequency; the stability limit uses a Gershgorin bound\n", id,
+                   tr.largest);
+  modes.push_back({"link (eps_f, mass-weighted link graph)", tr.lambda, 0});
+  if (!rotation_flag) return;
+  std::vector<double> moment(nframe);
+  for (int q = 0; q < nframe; q++) {
+    const double i = inertia(mframe[q], rframe[q]);
+    moment[q] = i > 0.0 ? i : 1.0e300;    // a point particle has no rotation to constrain
+  }
+  const auto rot = RVESpectrum::graph_lambda_max(nframe, edges, moment);
+  modes.push_back({"link rotation (eps_c, I = 0.4 m r^2)", rot.lambda, 1});
+}

@@ -1,0 +1,40 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   rvelab: fix rve/periodic, the periodic (P) frame constraint
+   x+ - x- = F (X+ - X-) on linked frame atoms by a penalty, with the
+   relative rotation of linked sphere atoms penalised
+   (doc/fix_rve_periodic.rst).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(rve/periodic,FixRVEPeriodic);
+// clang-format on
+#else
+
+#ifndef RVELAB_FIX_RVE_PERIODIC_H
+#define RVELAB_FIX_RVE_PERIODIC_H
+
+#include "fix_rve.h"
+
+namespace LAMMPS_NS {
+
+class FixRVEPeriodic : public FixRVE {
+ public:
+  FixRVEPeriodic(class LAMMPS *, int, char **);
+
+ protected:
+  enum { ROT_UNSET = -1, ROT_PERIODIC, ROT_FREE };
+  int rotate;                        // relative rotation of linked atoms penalised or free
+  std::vector<int> link_minus;       // frame index of the - atom of each link
+  std::vector<int> link_plus;        // frame index of the + atom
+
+  int parse_keyword(int, int, char **) override;
+  const char *extra_keywords() const override { return ", rotate"; }
+  void apply_constraint() override;
+  void penalty_modes(std::vector<Mode> &modes) override;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,162 @@
+/* ----------------------------------------------------------------------
+   rvelab: fix rve/traction
+------------------------------------------------------------------------- */
+
+#include "fix_rve_traction.h"
+
+#include "comm.h"
+#include "error.h"
+
+#include "rve_math.h"
+#include "rve_spectrum.h"
+
+#include <algorithm>
+#include <cmath>
+
+using namespace LAMMPS_NS;
+using namespace RVEMath;
+
+/* ---------------------------------------------------------------------- */
+
+FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, narg, arg)
+{
+  centroid_flag = 1;
+  construct(narg, arg);
+  rotation_flag = 0;    // uniform tractions carry no couples
+
+  std::vector<double> area_sum(nrve, 0.0);
+  std::vector<int> nfacet(nrve, 0);
+  for (const auto &a : frame.atoms)
+    area_sum[a.rve] += std::fabs(a.area[0]) + std::fabs(a.area[1]) + std::fabs(a.area[2]);
+  for (const auto &f : frame.facets) {
+    std::vector<int> v;
+    for (int i = 0; i < f.nvert; i++) v.push_back(frame.index.at(f.vert[i]));
+    facet_vertices.push_back(v);
+    nfacet[f.rve]++;
+  }
+  for (int k = 0; k < nrve; k++) {
+    if (area_sum[k] == 0.0)
+      error->all(FLERR, "Fix {} (rve/traction): frame file {} gives no area vectors for RVE {}; "
+                 "the traction constraint needs 'tag rve Ax Ay Az' frame atom lines", id,
+                 frame.file, k + 1);
+    if (nfacet[k] == 0)
+      error->all(FLERR, "Fix {} (rve/traction): frame file {} gives no facets for RVE {}; the "
+                 "current volume is the one enclosed by the frame surface (Facets section)", id,
+                 frame.file, k + 1);
+  }
+  volume_now.assign(nrve, 0.0);
+  for (int k = 0; k < nrve; k++) volume_now[k] = frame.rves[k].volume;
+}
+
+/* ----------------------------------------------------------------------
+   the frame must close around a positive volume and its area vectors
+   must sum to zero, else G would not vanish under a rigid translation
+------------------------------------------------------------------------- */
+
+void FixRVETraction::init()
+{
+  FixRVE::init();
+  std::vector<double> vol(nrve);
+  enclosed_volumes(Xframe, vol);
+  for (int k = 0; k < nrve; k++) {
+    if (!(vol[k] > 0.0))
+      error->all(FLERR, "Fix {} (rve/traction): the facets of RVE {} in frame file {} enclose "
+                 "volume {} at the reference positions; it must be > 0 (facets counter-clockwise "
+                 "seen from outside)", id, k + 1, frame.file, vol[k]);
+    double sum[3] = {0.0, 0.0, 0.0}, norm = 0.0;
+    for (const auto &a : frame.atoms) {
+      if (a.rve != k) continue;
+      for (int c = 0; c < 3; c++) sum[c] += a.area[c];
+      norm += std::sqrt(a.area[0] * a.area[0] + a.area[1] * a.area[1] + a.area[2] * a.area[2]);
+    }
+    const double s = std::sqrt(sum[0] * sum[0] + sum[1] * sum[1] + sum[2] * sum[2]);
+    if (s > 1.0e-8 * norm)
+      error->all(FLERR, "Fix {} (rve/traction): the area vectors of RVE {} in frame file {} sum to "
+                 "({} {} {}), |sum| = {:.3g} of sum |A_q|; a closed frame needs sum A_q = 0", id,
+                 k + 1, frame.file, sum[0], sum[1], sum[2], s / norm);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   G = sum_q (x_q - O) (x) A_q - |V| F, a_q = -eps_f G A_q,
+   c = eps_f/2 |G|^2, residual |G| / |V|
+------------------------------------------------------------------------- */
+
+void FixRVETraction::apply_constraint()
+{
+  gather_current(false);
+  std::vector<double> g(9 * nrve, 0.0);
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    const double *o = frame.rves[k].origin;
+    const double *a = frame.atoms[q].area;
+    for (int r = 0; r < 3; r++)
+      for (int c = 0; c < 3; c++) g[9 * k + 3 * r + c] += (xframe[3 * q + r] - o[r]) * a[c];
+  }
+  for (int k = 0; k < nrve; k++) {
+    double *gk = &g[9 * k];
+    double g2 = 0.0;
+    for (int j = 0; j < 9; j++) {
+      gk[j] -= frame.rves[k].volume * fbar[9 * k + j];
+      if (dim == 2 && (j == 2 || j == 5 || j >= 6)) gk[j] = 0.0;
+      g2 += gk[j] * gk[j];
+    }
+    tally_energy_once(k, 0.5 * eps_f * g2);
+    tally_max(k, MRESID, std::sqrt(g2) / frame.rves[k].volume);
+  }
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    double ga[3];
+    matvec3(&g[9 * k], frame.atoms[q].area, ga);
+    for (int c = 0; c < 3; c++) aframe[3 * q + c] = -eps_f * ga[c];
+  }
+  enclosed_volumes(xframe, volume_now);
+  add_centroid_forces();
+  apply_frame_forces(false);
+}
+
+/* ----------------------------------------------------------------------
+   divergence theorem over the facets: 3D |v| = 1/6 sum (a . (b x c)),
+   2D |v| = 1/2 sum (a x b), positions relative to the RVE origin
+------------------------------------------------------------------------- */
+
+void FixRVETraction::enclosed_volumes(const std::vector<double> &x, std::vector<double> &vol) const
+{
+  std::fill(vol.begin(), vol.end(), 0.0);
+  for (size_t f = 0; f < facet_vertices.size(); f++) {
+    const int k = frame.facets[f].rve;
+    const double *o = frame.rves[k].origin;
+    double p[3][3];
+    for (int i = 0; i < frame.facets[f].nvert; i++)
+      for (int c = 0; c < 3; c++) p[i][c] = x[3 * facet_vertices[f][i] + c] - o[c];
+    if (dim == 2) {
+      vol[k] += 0.5 * (p[0][0] * p[1][1] - p[0][1] * p[1][0]);
+    } else {
+      const double bxc[3] = {p[1][1] * p[2][2] - p[1][2] * p[2][1], p[1][2] * p[2][0] - p[1][0] * p[2][2],
+                             p[1][0] * p[2][1] - p[1][1] * p[2][0]};
+      vol[k] += (p[0][0] * bxc[0] + p[0][1] * bxc[1] + p[0][2] * bxc[2]) / 6.0;
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   c = eps_f/2 sum_i |sum_q x_qi A_q - ...|^2: per Cartesian component the
+   stiffness is eps_f A A^T, whose mass-weighted nonzero eigenvalues are
+   those of the dim x dim Gram matrix sum_q A_q (x) A_q / m_q
+------------------------------------------------------------------------- */
+
+void FixRVETraction::penalty_modes(std::vector<Mode> &modes)
+{
+  double lam = 0.0;
+  for (int k = 0; k < nrve; k++) {
+    std::vector<double> gram(dim * dim, 0.0);
+    for (int q = 0; q < nframe; q++) {
+      if (frame.atoms[q].rve != k) continue;
+      const double *a = frame.atoms[q].area;
+      for (int r = 0; r < dim; r++)
+        for (int c = 0; c < dim; c++) gram[dim * r + c] += a[r] * a[c] / mframe[q];
+    }
+    lam = std::max(lam, RVESpectrum::sym_lambda_max(gram, dim));
+  }
+  modes.push_back({"traction (eps_f, Gram matrix of A_q / sqrt(m_q))", lam, 0});
+}

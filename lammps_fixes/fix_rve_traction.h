@@ -1,0 +1,39 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   rvelab: fix rve/traction, the uniform-traction (S) frame constraint
+   G = sum_q x_q (x) A_q - |V| F = 0 per RVE by a penalty eps_f/2 |G|^2;
+   the current volume is the one enclosed by the frame surface
+   (doc/fix_rve_traction.rst).
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(rve/traction,FixRVETraction);
+// clang-format on
+#else
+
+#ifndef RVELAB_FIX_RVE_TRACTION_H
+#define RVELAB_FIX_RVE_TRACTION_H
+
+#include "fix_rve.h"
+
+namespace LAMMPS_NS {
+
+class FixRVETraction : public FixRVE {
+ public:
+  FixRVETraction(class LAMMPS *, int, char **);
+  void init() override;
+
+ protected:
+  std::vector<std::vector<int>> facet_vertices;    // per facet the frame indices of its vertices
+  std::vector<double> volume_now;                  // volume enclosed by the frame surface per RVE
+
+  void apply_constraint() override;
+  void penalty_modes(std::vector<Mode> &modes) override;
+  double current_volume(int k) override { return volume_now[k]; }
+  void enclosed_volumes(const std::vector<double> &x, std::vector<double> &vol) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
