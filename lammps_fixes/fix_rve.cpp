@@ -421,22 +421,22 @@ void FixRVE::choose_penalties(const std::vector<Mode> &modes)
 void FixRVE::check_stability(const std::vector<Mode> &modes)
 {
   const double dt = update->dt;
+  std::string unstable;
   for (const Mode &m : modes) {
     const double eps = m.rotational ? eps_c : eps_f;
     const double wdt = std::sqrt(eps * m.lambda) * dt;
     if (!(wdt >= 2.0)) continue;
-    const std::string msg = fmt::format(
-        "Fix {} ({}): penalty unstable for the timestep: {} mode omega*dt = {:.6g} >= 2 ({} = {:.8g}, "
-        "dt = {:.8g}); the largest stable {} is {:.8g} for this dt, the largest stable dt {:.8g} "
-        "for this {}", id, style, m.name, wdt, m.rotational ? "eps_c" : "eps_f", eps, dt,
-        m.rotational ? "eps_c" : "eps_f", 4.0 / (m.lambda * dt * dt), 2.0 / std::sqrt(eps * m.lambda),
-        m.rotational ? "eps_c" : "eps_f");
-    if (guard_warn) {
-      if (comm->me == 0) error->warning(FLERR, msg);
-    } else {
-      error->all(FLERR, msg + " (keyword 'stability warn' only warns)");
-    }
+    const char *name = m.rotational ? "eps_c" : "eps_f";
+    unstable += fmt::format("; {} mode omega*dt = {:.6g} >= 2 ({} = {:.8g}): the largest stable {} "
+                            "is {:.8g} for this dt, the largest stable dt {:.8g} for this {}",
+                            m.name, wdt, name, eps, name, 4.0 / (m.lambda * dt * dt),
+                            2.0 / std::sqrt(eps * m.lambda), name);
   }
+  if (unstable.empty()) return;
+  const std::string msg = fmt::format("Fix {} ({}): penalty unstable for timestep {:.8g}{}", id,
+                                      style, dt, unstable);
+  if (!guard_warn) error->all(FLERR, msg + " (keyword 'stability warn' only warns)");
+  if (comm->me == 0) error->warning(FLERR, msg);
 }
 
 /* ----------------------------------------------------------------------

@@ -5,7 +5,7 @@ import numpy as np
 from rvelab.frame import Frame, RVEInfo
 
 
-def lj_cube(lmp, cells=3, style="atomic", density=0.9, sort=True):
+def lj_cube(lmp, cells=3, style="atomic", density=0.9, sort=True, pair="lj/cut 2.5"):
     """An fcc block of cells^3 LJ unit cells including its far faces, in a shrink-wrapped box.
 
     The box is split among ranks along x only, so frame atoms of both x faces sit on
@@ -22,7 +22,7 @@ def lj_cube(lmp, cells=3, style="atomic", density=0.9, sort=True):
         region cube block -0.01 {cells + 0.01} -0.01 {cells + 0.01} -0.01 {cells + 0.01}
         create_box 1 box
         create_atoms 1 region cube
-        pair_style lj/cut 2.5
+        pair_style {pair}
         pair_coeff 1 1 1.0 1.0
         neighbor 0.3 bin
     """)

@@ -1,0 +1,87 @@
+"""The stability guard: the reported largest stable penalty is the real limit of the step."""
+
+import re
+
+import pytest
+
+from systems import fcc_box_frame, lj_cube
+from test_coupled_stress import LJ_FCC_A
+
+STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
+DT = 0.005
+
+
+def rve_with_fix(lmp, tmp_path, kind, penalty, extra=""):
+    lj_cube(lmp, cells=3, style="sphere")
+    lmp.command("minimize 0 1e-12 10000 100000")
+    fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A)
+    lmp.commands_string(f"""
+        timestep {DT}
+        fix C all {STYLES[kind]} frame {tmp_path / 'rve.frame'} F 0.98 0 0 0 1 0 0 0 1 penalty {penalty} {extra}
+        velocity all create 0.1 8812 mom yes rot yes
+        fix I all nve/sphere
+    """)
+
+
+def reported_limits(lmp, tmp_path, kind):
+    """Largest stable eps_f (and eps_c) from the guard's refusal of a far too stiff penalty."""
+    rve_with_fix(lmp, tmp_path, kind, "1e9" if kind == "S" else "1e9 1e9")
+    with pytest.raises(Exception) as refusal:
+        lmp.command("run 1")
+    msg = str(refusal.value)
+    assert f"Fix C ({STYLES[kind]})" in msg and "omega*dt" in msg
+    limits = dict(re.findall(r"the largest stable (eps_[fc]) is ([0-9.eE+-]+) for this dt", msg))
+    return {k: float(v) for k, v in limits.items()}, msg
+
+
+def penalty_words(limits, factor):
+    return " ".join(repr(factor * limits[k]) for k in ("eps_f", "eps_c") if k in limits)
+
+
+@pytest.mark.parametrize("kind", ["D", "P", "S"])
+def test_point_nine_of_the_limit_runs_bounded(lmp_factory, tmp_path, kind):
+    limits, _ = reported_limits(lmp_factory(), tmp_path, kind)
+    assert set(limits) == ({"eps_f"} if kind == "S" else {"eps_f", "eps_c"})
+    lmp = lmp_factory()
+    rve_with_fix(lmp, tmp_path, kind, penalty_words(limits, 0.9))
+    energy = []
+    for _ in range(10):
+        lmp.command("run 1000 post no")
+        energy.append(lmp.extract_fix("C", 0, 0))
+    assert lmp.get_natoms() == 172
+    # bounded: the penalty energy of the last 1000 steps is no larger than early on
+    assert max(energy[5:]) < 10 * max(energy[:5])
+
+
+@pytest.mark.parametrize("kind", ["D", "P", "S"])
+def test_one_point_one_of_the_limit_is_refused_and_would_blow_up(lmp_factory, tmp_path, kind):
+    limits, _ = reported_limits(lmp_factory(), tmp_path, kind)
+    lmp = lmp_factory()
+    rve_with_fix(lmp, tmp_path, kind, penalty_words(limits, 1.1))
+    with pytest.raises(Exception, match="penalty unstable"):
+        lmp.command("run 1")
+    # the limit is sharp, not a safe underestimate: run anyway and the penalty energy explodes
+    lmp = lmp_factory()
+    rve_with_fix(lmp, tmp_path, kind, penalty_words(limits, 1.1), "stability warn")
+    lmp.command("run 1 post no")
+    e1 = lmp.extract_fix("C", 0, 0)
+    for step in range(40):  # an unstable mode grows ~1.9x per step, its energy ~3.5x
+        lmp.command("run 1 post no")
+        if lmp.extract_fix("C", 0, 0) > 1e3 * e1:
+            break
+    assert step < 20
+
+
+@pytest.mark.parametrize("kind", ["P", "S"])
+def test_default_penalty_sits_at_a_quarter_of_the_limiting_frequency(lmp_factory, tmp_path, kind):
+    """The default eps_f puts the stiffest mode at omega dt = 0.5: 1/16 of the largest stable eps_f."""
+    limits, _ = reported_limits(lmp_factory(), tmp_path, kind)
+    log = tmp_path / "log.lammps"
+    lmp = lmp_factory(log=str(log))
+    rve_with_fix(lmp, tmp_path, kind, "1.0")
+    lmp.command("unfix C")
+    lmp.command(f"fix C all {STYLES[kind]} frame {tmp_path / 'rve.frame'}")
+    lmp.command("run 0 post no")
+    lmp.close()
+    eps = float(re.search(r"penalty eps_f = ([0-9.eE+-]+)", log.read_text()).group(1))
+    assert eps == pytest.approx(limits["eps_f"] / 16, rel=1e-6)
