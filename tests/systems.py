@@ -93,14 +93,70 @@ def _fcc_face_facets(ij, nx, ny):
     return tris
 
 
-def fcc_box_frame(lmp, path, a, periodic=True, tol=0.3):
-    """Frame of an fcc block (lattice constant a): surface atoms, P links, S facets and area vectors.
+def lj_islands(lmp, offsets, cells=2, style="atomic", density=0.9):
+    """fcc LJ blocks of cells^3 unit cells, one per offset (in lattice units), in one box.
 
-    Lattice sites are found by rounding the current positions (which may be
-    relaxed, so a only has to give the number of cells) to half cells; facets and area vectors use the current
-    positions, so a fix defined now sees sum X (x) A = |V| 1 exactly.
+    Blocks are created one after the other, so each holds a contiguous tag range.
+    """
+    span = np.array(offsets, dtype=float)
+    lo, hi = span.min(axis=0) - 2, span.max(axis=0) + cells + 2
+    lmp.commands_string(f"""
+        units lj
+        processors * 1 1
+        atom_style {style}
+        atom_modify map array
+        boundary s s s
+        lattice fcc {density}
+        region box block {lo[0]} {hi[0]} {lo[1]} {hi[1]} {lo[2]} {hi[2]}
+        create_box 1 box
+        pair_style lj/cut 2.5
+        pair_coeff 1 1 1.0 1.0
+        neighbor 0.3 bin
+    """)
+    ranges, first = [], 1
+    for k, o in enumerate(offsets):
+        b = [f"{o[d] - 0.01} {o[d] + cells + 0.01}" for d in range(3)]
+        lmp.command(f"region island{k} block {' '.join(b)}")
+        lmp.command(f"create_atoms 1 region island{k}")
+        ranges.append((first, lmp.get_natoms()))
+        first = lmp.get_natoms() + 1
+    if style == "sphere":
+        lmp.command(f"set type 1 diameter 1.0 density {6.0 / np.pi!r}")
+    else:
+        lmp.command("mass 1 1.0")
+    return ranges
+
+
+def fcc_box_frame(lmp, path, a, periodic=True, tag_ranges=None):
+    """Frame of fcc blocks (lattice constant a): surface atoms, P links, S facets and area vectors.
+
+    One RVE per tag range (default: all atoms). Lattice sites are found by
+    rounding the current positions (which may be relaxed, so a only has to
+    give the number of cells) to half cells; facets and area vectors use the
+    current positions, so a fix defined now sees sum X (x) A = |V| 1 exactly.
     """
     tags, x = positions_by_tag(lmp)
+    if tag_ranges is None:
+        tag_ranges = [(1, len(tags))]
+    rves, ftags, frve, area, links, facets, facet_rve = [], [], [], [], [], [], []
+    for k, (t0, t1) in enumerate(tag_ranges):
+        block = _fcc_block_frame(tags[t0 - 1 : t1], x[t0 - 1 : t1], a)
+        rves.append(RVEInfo(block["volume"], tuple(block["centre"]), (t0, t1)))
+        ftags.append(block["tags"])
+        frve.append(np.full(len(block["tags"]), k))
+        area.append(block["area"])
+        links += block["links"]
+        facets.append(block["facets"])
+        facet_rve.append(np.full(len(block["facets"]), k))
+    frame = Frame(3, rves, np.concatenate(ftags), rve=np.concatenate(frve), area=np.concatenate(area),
+                  links=links if periodic else np.zeros((0, 2)), facets=np.concatenate(facets),
+                  facet_rve=np.concatenate(facet_rve))
+    if lmp.extract_setting("world_rank") == 0:
+        frame.write(path)
+    return frame, x
+
+
+def _fcc_block_frame(tags, x, a, tol=0.3):
     lo, span = x.min(axis=0), np.ptp(x, axis=0)
     half = 2 * np.rint(span / a) * (x - lo) / span  # in half cells of the (relaxed) block
     s = np.rint(half).astype(int)
@@ -129,14 +185,8 @@ def fcc_box_frame(lmp, path, a, periodic=True, tol=0.3):
     facets = np.array(facets)
     area = np.zeros((len(x), 3))
     for t in facets:
-        nrm = 0.5 * np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]])
-        area[t] += nrm / 3.0
+        area[t] += 0.5 * np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]) / 3.0
     vol = np.einsum("fi,fi->f", x[facets[:, 0]] - centre,
                     np.cross(x[facets[:, 1]] - centre, x[facets[:, 2]] - centre)).sum() / 6.0
-    index = -np.ones(len(x), dtype=int)
-    index[on] = np.arange(on.sum())
-    frame = Frame(3, [RVEInfo(float(vol), tuple(centre), (1, len(tags)))], tags[on],
-                  area=area[on], links=links if periodic else np.zeros((0, 2)), facets=tags[facets])
-    if lmp.extract_setting("world_rank") == 0:
-        frame.write(path)
-    return frame, x
+    return {"tags": tags[on], "area": area[on], "links": links, "facets": tags[facets],
+            "volume": float(vol), "centre": centre}

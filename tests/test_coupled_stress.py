@@ -64,3 +64,14 @@ def test_dynamic_stress_with_inertia_equals_minus_virial(lmp, tmp_path, kind):
     x = lmp.numpy.extract_atom("x")[: lmp.get_natoms()] - np.array(frame.rves[0].origin)
     support_only = sigma + f.T @ x / vol
     assert np.abs(support_only - reference.T).max() / np.abs(reference).max() > 1e-3
+
+
+def test_traction_volume_equals_det_F_V_when_the_frame_is_affine(lmp, tmp_path):
+    """remap maps every atom affinely, so the frame surface encloses exactly det F |V|."""
+    frame = fix_on_relaxed_cube(lmp, tmp_path, "S", np.eye(3))
+    lmp.command("run 0 post no")
+    assert fix_vector(lmp, "C")[18] == pytest.approx(frame.rves[0].volume, rel=1e-13)
+    for f in (F_COMPRESS_SHEAR, np.array([[1.1, 0.3, 0.0], [-0.2, 0.8, 0.1], [0.05, 0.0, 1.3]])):
+        lmp.command("fix_modify C F " + " ".join(repr(float(v)) for v in f.ravel()))
+        lmp.command("run 0 post no")
+        assert fix_vector(lmp, "C")[18] == pytest.approx(np.linalg.det(f) * frame.rves[0].volume, rel=1e-12)

@@ -1,7 +1,7 @@
-"""MD of an LJ sphere cube under rve/linear with a ramped F, shared by the parallel and
-restart tests. Run as a script under mpiexec:
+"""MD of an LJ sphere cube under an rve fix (D, P or S) with a ramped F, shared by the
+parallel and restart tests. Run as a script under mpiexec:
 
-    mpiexec -n 2 python linear_md.py OUT.json WORKDIR
+    mpiexec -n 2 python rve_md.py KIND OUT.json WORKDIR
 """
 
 import json
@@ -13,16 +13,19 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import rvelab  # noqa: E402
 from rvelab.outputs import fix_vector  # noqa: E402
-from systems import lj_cube, surface_frame  # noqa: E402
+from systems import fcc_box_frame, lj_cube  # noqa: E402
 
 CHUNK, NCHUNK = 100, 4
+LJ_FCC_A = (4 / 0.9) ** (1 / 3)
+FIXES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
+PENALTY = {"D": "80 4", "P": "80 4", "S": "10"}
 
 
-def fixes(lmp, frame):
+def fixes(lmp, frame, kind):
     lmp.commands_string(f"""
         variable f11 equal 1.0-0.02*step/{CHUNK * NCHUNK}
         variable f12 equal 0.01*step/{CHUNK * NCHUNK}
-        fix D all rve/linear frame {frame} F v_f11 v_f12 0 0 1 0 0 0 1 penalty 80 4 inertia yes
+        fix D all {FIXES[kind]} frame {frame} F v_f11 v_f12 0 0 1 0 0 0 1 penalty {PENALTY[kind]} inertia yes
         fix_modify D energy yes
         fix nve all nve/sphere
         neighbor 0.3 bin
@@ -30,10 +33,10 @@ def fixes(lmp, frame):
     """)
 
 
-def setup(lmp, workdir):
+def setup(lmp, workdir, kind):
     lj_cube(lmp, cells=3, style="sphere")
     frame = Path(workdir) / "rve.frame"
-    surface_frame(lmp, frame)
+    fcc_box_frame(lmp, frame, LJ_FCC_A)
     lmp.commands_string("""
         velocity all create 0.3 8812 loop geom
         # by position, not by id: create_atoms numbers atoms differently on 1 and 2 ranks
@@ -42,7 +45,7 @@ def setup(lmp, workdir):
         variable wz atom 2.0*sin(5.0*z+x+1.0)
         set group all omega v_wx v_wy v_wz
     """)
-    fixes(lmp, frame)
+    fixes(lmp, frame, kind)
     return frame
 
 
@@ -59,9 +62,9 @@ def run_chunks(lmp, n):
     return rows
 
 
-def main(out, workdir):
+def main(kind, out, workdir):
     lmp = rvelab.lammps_instance()
-    setup(lmp, workdir)
+    setup(lmp, workdir, kind)
     rows = run_chunks(lmp, NCHUNK)
     if lmp.extract_setting("world_rank") == 0:
         Path(out).write_text(json.dumps({"ranks": lmp.extract_setting("world_size"), "rows": rows}))
@@ -69,4 +72,4 @@ def main(out, workdir):
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], sys.argv[3])
