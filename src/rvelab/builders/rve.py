@@ -1,0 +1,79 @@
+"""The RVE built by a builder: positions, particle sizes, periodic cell and frame."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rvelab.frame import Frame
+
+
+@dataclass
+class RVE:
+    """A built RVE, ready to be written as a LAMMPS data file plus a frame file.
+
+    Atom tags are 1..N in the order of ``positions``.
+
+    Attributes
+    ----------
+    positions : (N, 3) float array
+        Reference positions (length units; z = 0 in 2D).
+    dimension : int
+        2 or 3.
+    frame : Frame
+        Frame atoms (area vectors for S), periodic links (P) and the closed frame
+        surface (Facets).
+    cell : (3, 3) float array or None
+        Lattice vectors P_alpha of the periodic cell as rows (2D: third row e_z);
+        None for a frame without periodicity (circular RVE).
+    radii : (N,) float array or None
+        Particle radii (granular RVEs, written as ``atom_style sphere``); None for
+        point atoms (crystals, ``atom_style atomic``).
+    density : float
+        Particle density for ``atom_style sphere`` (mass/volume, in 2D mass/area).
+    mass : float
+        Atom mass for ``atom_style atomic``.
+    info : dict
+        What the builder made and from which parameters; merged into the summary.
+    """
+
+    positions: np.ndarray
+    dimension: int
+    frame: Frame
+    cell: np.ndarray = None
+    radii: np.ndarray = None
+    density: float = 1.0
+    mass: float = 1.0
+    info: dict = field(default_factory=dict)
+
+    @property
+    def natoms(self):
+        return len(self.positions)
+
+    @property
+    def volume(self):
+        """Reference volume |V| (area in 2D) of the frame surface."""
+        return self.frame.rves[0].volume
+
+    def summary(self):
+        """Counts and parameters of the RVE, as written to ``summary.json``."""
+        from rvelab.builders.write import summary
+
+        return summary(self)
+
+    def write_data(self, path, comment=None):
+        """Write the LAMMPS data file (``atom_style sphere`` with radii, else ``atomic``)."""
+        from rvelab.builders.write import write_data
+
+        write_data(self, path, comment=comment)
+
+    def write(self, out):
+        """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``."""
+        from rvelab.builders.write import write_rve
+
+        return write_rve(self, out)
+
+    def to_ase(self):
+        """The RVE as an :class:`ase.Atoms` (needs the ``ase`` extra)."""
+        from rvelab.builders.ase_io import to_ase
+
+        return to_ase(self)

@@ -1,0 +1,97 @@
+"""Writing an RVE: LAMMPS data file, frame file and ``summary.json``.
+
+Numbers are written with ``repr`` (shortest round-trip form), so the same RVE
+always gives byte-identical files.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from rvelab.errors import SetupError
+
+DATA_NAME, FRAME_NAME, SUMMARY_NAME = "rve.data", "rve.frame", "summary.json"
+
+
+def _f(v):
+    return repr(float(v))
+
+
+def write_data(rve, path, comment=None):
+    """LAMMPS data file of an RVE for a non-periodic (shrink-wrapped) box.
+
+    Granular RVEs (with radii) use ``atom_style sphere`` (``id type diameter
+    density x y z``); crystals use ``atom_style atomic`` with one mass. In 2D
+    z = 0 and the z bounds straddle 0 (read it with ``dimension 2`` and
+    ``boundary s s p``); in 3D read it with ``boundary s s s``.
+    """
+    x = np.asarray(rve.positions, dtype=float)
+    sphere = rve.radii is not None
+    kind = "granular" if sphere else "crystal"
+    comment = comment or f"rvelab {kind} RVE ({rve.info.get('builder', 'rve')}), {len(x)} atoms"
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    ext = float(np.max(hi - lo)) or 1.0
+    pad = max(0.05 * ext, 2.0 * float(np.max(rve.radii)) if sphere else 0.0)
+    lines = [comment, "", f"{len(x)} atoms", "1 atom types", ""]
+    for d, name in enumerate("xyz"):
+        if d == 2 and rve.dimension == 2:
+            half = max(pad, 0.5)
+            lines.append(f"{_f(-half)} {_f(half)} zlo zhi")
+        else:
+            lines.append(f"{_f(lo[d] - pad)} {_f(hi[d] + pad)} {name}lo {name}hi")
+    if sphere:
+        lines += ["", "Atoms # sphere", ""]
+        lines += [f"{i + 1} 1 {_f(2.0 * r)} {_f(rve.density)} {_f(p[0])} {_f(p[1])} {_f(p[2])}"
+                  for i, (r, p) in enumerate(zip(rve.radii, x))]
+    else:
+        lines += ["", "Masses", "", f"1 {_f(rve.mass)}", "", "Atoms # atomic", ""]
+        lines += [f"{i + 1} 1 {_f(p[0])} {_f(p[1])} {_f(p[2])}" for i, p in enumerate(x)]
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def summary(rve):
+    """Counts, volume and parameters of an RVE (the content of ``summary.json``)."""
+    fr = rve.frame
+    info = dict(rve.info)
+    out = {
+        "builder": info.pop("builder", None),
+        "kind": "granular" if rve.radii is not None else "crystal",
+        "dimension": rve.dimension,
+        "atoms": int(rve.natoms),
+        "frame": int(len(fr.tags)),
+        "links": int(len(fr.links)),
+        "linked_frame_atoms": int(len(np.unique(fr.links))) if len(fr.links) else 0,
+        "facets": int(len(fr.facets)),
+        "volume": float(fr.rves[0].volume),
+        "origin": [float(c) for c in fr.rves[0].origin],
+        "cell": None if rve.cell is None else np.asarray(rve.cell, float)[: rve.dimension, : rve.dimension].tolist(),
+    }
+    if fr.area is not None:
+        out["surface_atoms"] = int(np.count_nonzero(np.any(fr.area != 0.0, axis=1)))
+    out.update(info)
+    out["files"] = {"data": DATA_NAME, "frame": FRAME_NAME}
+    return out
+
+
+def write_rve(rve, out):
+    """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``.
+
+    Returns
+    -------
+    dict
+        The summary.
+    """
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SetupError(f"write_rve: cannot create output directory {out}: {exc}") from exc
+    write_data(rve, out / DATA_NAME)
+    rve.frame.write(out / FRAME_NAME)
+    s = summary(rve)
+    with open(out / SUMMARY_NAME, "w") as fh:
+        json.dump(s, fh, indent=2, sort_keys=False)
+        fh.write("\n")
+    return s
