@@ -8,6 +8,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "force.h"
 #include "group.h"
 #include "input.h"
 #include "memory.h"
@@ -386,6 +387,8 @@ void FixRVE::init()
    once, then kept (and written to restart files) so a changed timestep does
    not silently change the constraint. The centroid spring gets the
    frequency of the stiffest translational mode, so it adds no new limit.
+   Frequencies carry the unit style's force-to-acceleration factor ftm2v
+   (1 in lj units, 1/1.0364e-4 in metal units).
 ------------------------------------------------------------------------- */
 
 void FixRVE::choose_penalties(const std::vector<Mode> &modes)
@@ -396,7 +399,7 @@ void FixRVE::choose_penalties(const std::vector<Mode> &modes)
     if (m.rotational && m.lambda > lam_c) lam_c = m.lambda, name_c = m.name;
     if (!m.rotational && m.lambda > lam_f) lam_f = m.lambda, name_f = m.name;
   }
-  const double w2 = (0.5 / update->dt) * (0.5 / update->dt);
+  const double w2 = (0.5 / update->dt) * (0.5 / update->dt) / force->ftm2v;
   if (eps_f_auto && lam_f > 0.0) {
     eps_f = w2 / lam_f;
     eps_f_auto = 0;
@@ -422,7 +425,8 @@ void FixRVE::check_stability(const std::vector<Mode> &modes)
 {
   const double dt = update->dt;
   std::string unstable;
-  for (const Mode &m : modes) {
+  for (Mode m : modes) {
+    m.lambda *= force->ftm2v;    // omega^2 = eps lambda ftm2v
     const double eps = m.rotational ? eps_c : eps_f;
     const double wdt = std::sqrt(eps * m.lambda) * dt;
     if (!(wdt >= 2.0)) continue;

@@ -85,3 +85,43 @@ def test_default_penalty_sits_at_a_quarter_of_the_limiting_frequency(lmp_factory
     lmp.close()
     eps = float(re.search(r"penalty eps_f = ([0-9.eE+-]+)", log.read_text()).group(1))
     assert eps == pytest.approx(limits["eps_f"] / 16, rel=1e-6)
+
+
+def test_limit_carries_the_force_to_acceleration_factor_of_the_unit_style(lmp_factory, tmp_path):
+    """metal units: omega^2 = eps_f ftm2v / m, so the limit is 4 m / (ftm2v dt^2), and 0.9 of it runs."""
+    from rvelab.builders.crystal import fcc_cube
+    from rvelab.demo import CU_LATTICE, CU_MASS
+
+    fcc_cube(3, CU_LATTICE, mass=CU_MASS).write(tmp_path)
+
+    def cu(penalty):
+        lmp = lmp_factory()
+        lmp.commands_string(f"""
+            units metal
+            boundary s s s
+            read_data {tmp_path / 'rve.data'}
+            pair_style eam/alloy
+            pair_coeff * * Cu_mishin1.eam.alloy Cu
+            timestep 0.002
+            velocity all create 300 4928 loop geom
+            fix I all nve
+            fix C all rve/linear frame {tmp_path / 'rve.frame'} F 0.99 0 0 0 1 0 0 0 1 penalty {penalty}
+        """)
+        return lmp
+
+    lmp = cu(1e6)
+    with pytest.raises(Exception) as refusal:
+        lmp.command("run 1")
+    limit = float(re.search(r"largest stable eps_f is ([0-9.eE+-]+)", str(refusal.value)).group(1))
+    ftm2v = lmp.extract_global("ftm2v")
+    assert ftm2v == pytest.approx(1 / 1.0364269e-4, rel=1e-6)
+    mass = lmp.numpy.extract_atom("mass")[1]  # eam/alloy sets it from the potential file
+    assert mass == pytest.approx(CU_MASS, rel=1e-3)
+    assert limit == pytest.approx(4 * mass / (ftm2v * 0.002**2), rel=1e-7)
+    lmp = cu(0.9 * limit)
+    lmp.command("run 0 post no")
+    residual = []
+    for _ in range(5):
+        lmp.command("run 400 post no")
+        residual.append(lmp.extract_fix("C", 0, 1, 19))
+    assert max(residual) < 0.5  # angstrom: bounded, not blown up

@@ -1,0 +1,138 @@
+"""Cost of the rve fixes in an MD step, each against the identical run without it.
+
+Scenes:
+  cu        the 4631-atom fcc Cu cube (eam/alloy Cu_mishin1, 1202 frame atoms), NVE at 20 K
+  granular  a dense 3D packing of ~4000 Hertz-Mindlin spheres with Coulomb friction,
+            cut into a periodic RVE (rvelab.builders.granular), NVE from a small random
+            velocity field
+
+For each scene the runs without a fix and with rve/linear, rve/periodic and
+rve/traction are separate LAMMPS instances in one process, run in turn, so
+they see the same machine load. Wall-clock rates here vary by tens of percent
+between repeats, so the cost is read from LAMMPS's own timer breakdown: the
+growth of the 'Modify' share (the integrator plus the rve fix) of the loop
+time. The wall-clock ratio is printed as well.
+
+    .venv/bin/python benchmarks/fix_overhead.py [--scene cu|granular|all] [--steps 500] [--repeats 3]
+"""
+
+import argparse
+import re
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rvelab
+from rvelab.builders.crystal import fcc_cube
+from rvelab.demo import CU_LATTICE, CU_MASS
+
+STYLES = [None, "rve/linear", "rve/periodic", "rve/traction"]
+
+
+def cu_scene(work):
+    rve = fcc_cube(10, CU_LATTICE, mass=CU_MASS)
+    rve.write(work)
+    setup = f"""
+        units metal
+        atom_style atomic
+        boundary s s s
+        read_data {work / 'rve.data'}
+        pair_style eam/alloy
+        pair_coeff * * Cu_mishin1.eam.alloy Cu
+        neighbor 1.0 bin
+        velocity all create 20.0 4928 loop geom
+        fix nve all nve
+        timestep 0.001
+    """
+    # 5 eV/A^2 for D and P; S from its default (omega dt = 0.5)
+    return rve, setup, {"rve/linear": "penalty 5.0", "rve/periodic": "penalty 5.0", "rve/traction": ""}
+
+
+def granular_scene(work):
+    from rvelab.builders.granular import granular_rve, periodic_packing
+
+    packing = periodic_packing(4000, (0.8, 1.2), 0.60, dimension=3, seed=7)
+    rve = granular_rve(packing, density=1.0)
+    rve.write(work)
+    setup = f"""
+        units lj
+        atom_style sphere
+        atom_modify map array
+        boundary s s s
+        comm_modify vel yes
+        read_data {work / 'rve.data'}
+        pair_style granular
+        pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji
+        neighbor 0.2 bin
+        variable vx atom 1e-3*sin(3.1*x+1.7*y)
+        variable vy atom 1e-3*cos(2.3*y-1.1*z)
+        variable vz atom 1e-3*sin(1.3*z+0.7*x)
+        velocity all set v_vx v_vy v_vz
+        fix nve all nve/sphere
+        timestep 1e-3
+    """
+    return rve, setup, {s: "" for s in STYLES[1:]}
+
+
+def instance(work, setup, style, args):
+    log = work / f"log_{style.replace('/', '_') if style else 'nofix'}.lammps"
+    lmp = rvelab.lammps_instance(log=str(log))
+    lmp.commands_string(setup)
+    if style:
+        lmp.command(f"fix C all {style} frame {work / 'rve.frame'} F 0.99 0 0.01 0 1 0 0 0 1 {args}")
+        lmp.command("fix_modify C energy yes")
+        lmp.command("thermo_style custom step pe f_C[1]")
+    lmp.command("thermo 100")
+    lmp.command("run 0")
+    return lmp, log
+
+
+def timed_run(lmp, log, steps):
+    """(steps/s by wall clock, Modify seconds, loop seconds) of one run."""
+    t0 = time.perf_counter()
+    lmp.command(f"run {steps} pre no")
+    rate = steps / (time.perf_counter() - t0)
+    text = log.read_text()
+    loop = float(re.findall(r"Loop time of ([0-9.eE+-]+)", text)[-1])
+    modify = float(re.findall(r"^Modify\s*\|\s*([0-9.eE+-]+)", text, re.M)[-1])
+    return rate, modify, loop
+
+
+def bench(name, scene, steps, repeats):
+    work = Path(tempfile.mkdtemp())
+    rve, setup, penalty = scene(work)
+    print(f"\n{name}: {rve.natoms} atoms, {len(rve.frame.tags)} frame atoms, "
+          f"{len(rve.frame.links)} links, {steps} steps x {repeats} repeats")
+    runs = {s: instance(work, setup, s, penalty.get(s, "")) for s in STYLES}
+    results = {s: [] for s in STYLES}
+    for _ in range(repeats):
+        for s in STYLES:
+            results[s].append(timed_run(*runs[s], steps))
+    for lmp, _ in runs.values():
+        lmp.close()
+    print(f"{'fix':>13} {'steps/s':>9} {'wall ratio':>11} {'Modify share':>13} {'fix cost of step':>17}")
+    base = np.array(results[None])
+    base_share = np.median(base[:, 1] / base[:, 2])
+    for s in STYLES:
+        r = np.array(results[s])
+        share = np.median(r[:, 1] / r[:, 2])
+        ratio = np.median(base[:, 0] / r[:, 0])
+        cost = "" if s is None else f"{share - base_share:17.2%}"
+        print(f"{s or 'none':>13} {np.median(r[:, 0]):9.1f} {ratio:11.3f} {share:13.2%} {cost}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scene", choices=["cu", "granular", "all"], default="all")
+    parser.add_argument("--steps", type=int, default=500)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    scenes = {"cu": cu_scene, "granular": granular_scene}
+    for name in (scenes if args.scene == "all" else [args.scene]):
+        bench(name, scenes[name], args.steps, args.repeats)
+
+
+if __name__ == "__main__":
+    main()
