@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from coupled_cloud import F_GENERAL, create, energy, fd_forces, fd_torques
+from cloud import F_GENERAL, create, energy, fd_forces, fd_torques
 
 FIXES = {
     "P": "rve/periodic frame {frame} F {F} penalty 3.7 2.3 remap no",

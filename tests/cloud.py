@@ -1,4 +1,4 @@
-"""A few free sphere atoms on a closed polytope, for derivative tests of P and S.
+"""A few free sphere atoms on a closed polytope, for derivative tests of D, P and S.
 
 The atoms do not interact (pair_style zero), so all forces and torques come
 from the fix. Vertices of a perturbed octahedron (3D) or pentagon (2D) carry
