@@ -738,8 +738,8 @@ void FixRVE::reduce_outputs()
         o[OPK1 + 3 * a + b] = jac * p;
       }
     o[OVOL] = vol;
-    o[ORESID] = mx_all[NMAX * k + MRESID];
-    o[OROT] = mx_all[NMAX * k + MROT];
+    o[ORESID] = std::sqrt(mx_all[NMAX * k + MRESID2]);
+    o[OROT] = rotation_angle(mx_all[NMAX * k + MROT2]);
     o[OENERGY] = s[AENERGY];
   }
   reduced = 1;

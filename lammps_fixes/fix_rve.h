@@ -99,7 +99,9 @@ class FixRVE : public Fix {
 
   // per-RVE sums of one step: support sum a (x) (x-O), energy, inertia sum f (x) (x-O)
   enum { ASUP = 0, AENERGY = 9, AINERTIA = 10, NACC = 19 };
-  enum { MRESID = 0, MROT = 1, NMAX = 2 };
+  // per-RVE maxima, kept squared so the per-atom loops take no roots:
+  // residual^2 and sin^2(theta/2) of the largest rotation
+  enum { MRESID2 = 0, MROT2 = 1, NMAX = 2 };
   std::vector<double> acc, acc_all;    // nrve x NACC, local and reduced
   std::vector<double> mx, mx_all;      // nrve x NMAX, local and reduced
   std::vector<double> out;             // nrve x NOUT outputs

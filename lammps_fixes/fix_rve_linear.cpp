@@ -73,16 +73,16 @@ void FixRVELinear::apply_constraint()
     }
     tally_support(k, a, xu);
     tally_energy(k, 0.5 * eps_f * r2);
-    tally_max(k, MRESID, std::sqrt(r2));
+    tally_max(k, MRESID2, r2);
 
     if (!rotation_flag) continue;
     const double *qt = (rotate == ROT_MACRO) ? &fbar_qrot[4 * k] : identity;
-    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, theta;
+    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, sin2_half;
     quat_mul_conj(&state[i][QW], qt, qrel);
-    tally_energy(k, rotation_penalty(qrel, eps_c, tq, theta));
+    tally_energy(k, rotation_penalty(qrel, eps_c, tq, sin2_half));
     if (dim == 2) tq[0] = tq[1] = 0.0;
     for (int c = 0; c < 3; c++) torque[i][c] += tq[c];
-    tally_max(k, MROT, theta);
+    tally_max(k, MROT2, sin2_half);
   }
 }
 

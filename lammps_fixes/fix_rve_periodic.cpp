@@ -96,19 +96,19 @@ void FixRVEPeriodic::apply_constraint()
       r2 += r[c] * r[c];
     }
     tally_energy_once(k, 0.5 * eps_f * r2);
-    tally_max(k, MRESID, std::sqrt(r2));
+    tally_max(k, MRESID2, r2);
 
     if (!rotation_flag) continue;
-    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, theta;
+    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, sin2_half;
     quat_mul_conj(&qframe[4 * p], &qframe[4 * m], qrel);
-    tally_energy_once(k, rotation_penalty(qrel, eps_c, tq, theta));
+    tally_energy_once(k, rotation_penalty(qrel, eps_c, tq, sin2_half));
     // tq is along the rotation axis of qrel, which the rotation leaves
     // unchanged, so the torque on - is exactly -tq
     for (int c = 0; c < 3; c++) {
       tframe[3 * p + c] += tq[c];
       tframe[3 * m + c] -= tq[c];
     }
-    tally_max(k, MROT, theta);
+    tally_max(k, MROT2, sin2_half);
   }
   add_centroid_forces();
   apply_frame_forces(rotation_flag);

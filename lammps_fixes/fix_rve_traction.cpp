@@ -46,6 +46,14 @@ FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, 
   }
   volume_now.assign(nrve, 0.0);
   for (int k = 0; k < nrve; k++) volume_now[k] = frame.rves[k].volume;
+  volume_stale = 0;
+}
+
+double FixRVETraction::current_volume(int k)
+{
+  if (volume_stale) enclosed_volumes(xframe, volume_now);
+  volume_stale = 0;
+  return volume_now[k];
 }
 
 /* ----------------------------------------------------------------------
@@ -102,7 +110,7 @@ void FixRVETraction::apply_constraint()
       g2 += gk[j] * gk[j];
     }
     tally_energy_once(k, 0.5 * eps_f * g2);
-    tally_max(k, MRESID, std::sqrt(g2) / frame.rves[k].volume);
+    tally_max(k, MRESID2, g2 / (frame.rves[k].volume * frame.rves[k].volume));
   }
   for (int q = 0; q < nframe; q++) {
     const int k = frame.atoms[q].rve;
@@ -110,7 +118,7 @@ void FixRVETraction::apply_constraint()
     matvec3(&g[9 * k], frame.atoms[q].area, ga);
     for (int c = 0; c < 3; c++) aframe[3 * q + c] = -eps_f * ga[c];
   }
-  enclosed_volumes(xframe, volume_now);
+  volume_stale = 1;    // computed from xframe when an output asks for it
   add_centroid_forces();
   apply_frame_forces(false);
 }

@@ -146,15 +146,24 @@ inline void quat_mul_conj(const double *a, const double *b, double *c)
 }
 
 // q <- exp(dt omega / 2) q: exact rotation by a spatial angular velocity held
-// constant over the step; renormalised so round-off does not accumulate
+// constant over the step; renormalised so round-off does not accumulate.
+// Small half-angles h (the usual case) use the series of cos h and sin(h)/h,
+// exact to round-off for h < 1e-3 (first neglected term h^6/720).
 inline void quat_advance(double *q, const double *omega, double dt)
 {
   const double w2 = omega[0] * omega[0] + omega[1] * omega[1] + omega[2] * omega[2];
   if (w2 == 0.0) return;
-  const double w = std::sqrt(w2);
-  const double half = 0.5 * w * dt;
-  const double s = std::sin(half) / w;
-  const double dq[4] = {std::cos(half), s * omega[0], s * omega[1], s * omega[2]};
+  const double h2 = 0.25 * w2 * dt * dt;
+  double c, s;    // cos h and sin(h) / |omega|
+  if (h2 < 1.0e-6) {
+    c = 1.0 - 0.5 * h2 + h2 * h2 / 24.0;
+    s = 0.5 * dt * (1.0 - h2 / 6.0 + h2 * h2 / 120.0);
+  } else {
+    const double w = std::sqrt(w2), half = 0.5 * w * dt;
+    c = std::cos(half);
+    s = std::sin(half) / w;
+  }
+  const double dq[4] = {c, s * omega[0], s * omega[1], s * omega[2]};
   double out[4];
   quat_mul(dq, q, out);
   const double n = 1.0 / std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
@@ -163,14 +172,20 @@ inline void quat_advance(double *q, const double *omega, double dt)
 
 // exact rotation penalty c = eps (1 - cos theta) = 2 eps (1 - w^2) of a relative
 // rotation qrel = (w, v); torque -dc/dphi = -2 eps w v. Returns c, adds the
-// torque, and stores the rotation angle theta in [0, pi].
-inline double rotation_penalty(const double *qrel, double eps, double *torque, double &theta)
+// torque, and stores |v|^2 = sin^2(theta/2), which grows with theta in [0, pi]
+// (rotation_angle() turns it into theta once, for the output).
+inline double rotation_penalty(const double *qrel, double eps, double *torque, double &sin2_half)
 {
   const double w = qrel[0];
   for (int i = 0; i < 3; i++) torque[i] -= 2.0 * eps * w * qrel[i + 1];
-  const double vn = std::sqrt(qrel[1] * qrel[1] + qrel[2] * qrel[2] + qrel[3] * qrel[3]);
-  theta = 2.0 * std::atan2(vn, std::fabs(w));
+  sin2_half = qrel[1] * qrel[1] + qrel[2] * qrel[2] + qrel[3] * qrel[3];
   return 2.0 * eps * (1.0 - w * w);
+}
+
+// rotation angle in [0, pi] from sin^2(theta/2)
+inline double rotation_angle(double sin2_half)
+{
+  return 2.0 * std::asin(std::sqrt(std::fmin(1.0, sin2_half)));
 }
 
 }    // namespace RVEMath
