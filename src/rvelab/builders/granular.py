@@ -3,7 +3,7 @@
 :func:`periodic_packing` inserts the particles at random into a dilute periodic
 LAMMPS box (``create_atoms random ... overlap``), compresses the box to the
 target packing fraction with ``fix deform`` under damped dynamics and relaxes
-the packing by energy minimisation at the final box, all with a harmonic
+the packing at the final box by damped dynamics and FIRE minimisation, all with a harmonic
 repulsion between overlapping particles (``pair_style lepton/sphere``). The
 radii come from numpy's generator for ``seed`` and LAMMPS's seed is drawn from
 it, so a seed fixes the packing (on one MPI rank, which the builder uses).
@@ -253,8 +253,9 @@ def _run_packing(lmp, commands, n, unit, d, l0, tilt0, l1, tilt1, seed, compress
         thermo_style custom step pe ke
         run {int(compress_steps)}
         unfix squeeze
+        run {int(compress_steps) // 4}
         unfix drag
-        min_style cg
+        min_style fire
         minimize 0.0 1e-10 10000 100000
     """, where)
     return {"compress_steps": int(compress_steps), "pair_energy_after_relax": float(lmp.get_thermo("pe"))}

@@ -1,0 +1,155 @@
+"""Thesis-like setups: the RVEs of Dettmar (2006), with the thesis's counts beside ours.
+
+Granular counts depend on the packing (and so on the seed); the thesis built its
+packings by hand in CAD, so only their character is reproduced: a frame one
+particle thick whose centres are not in a plane, at the thesis's packing
+fraction and RVE size. Crystal counts are exact where the thesis gives the
+geometry (10.1.1, 10.2.3); for the 2D lattices the thesis does not give the
+patch or the defects, and the nearest patch with the thesis's surface count is
+used.
+"""
+
+from rvelab.builders.lattice2d import ROW
+
+#: Cu lattice constant of the thesis (Table 3), Angstrom
+A_CU = 3.61
+#: 2D Al EAM equilibrium distance r* (10.2.1) and LJ distance r0 (10.2.4), Angstrom
+R_AL_EAM, R_AL_LJ = 3.365875, 3.4068
+
+GRANULAR = {
+    "discs-256": {
+        "section": "5.3.1",
+        "description": "2D rectangular periodic RVE, porosity 0.16 (thesis: 256 elliptical particles)",
+        "packing": {"dimension": 2, "n": 228, "radii": (6.0, 30.0), "packing_fraction": 0.84},
+        "rve": {"shape": "cell"},
+        "thesis": {"atoms": 256, "frame": 56, "porosity": 0.16},
+    },
+    "discs-305-circle": {
+        "section": "5.3.3",
+        "description": "2D circular RVE (D and S only), porosity 0.15 (thesis: 305 elliptical particles)",
+        "packing": {"dimension": 2, "n": 420, "radii": (6.0, 30.0), "packing_fraction": 0.84},
+        "rve": {"shape": "circle"},
+        "thesis": {"atoms": 305, "frame": 59, "porosity": 0.15},
+    },
+    "discs-187-wavy": {
+        "section": "5.3.4",
+        "description": "2D periodic RVE with curved sides, porosity 0.17 (thesis: 187 circular granules)",
+        "packing": {"dimension": 2, "n": 160, "radii": (6.0, 30.0), "packing_fraction": 0.83},
+        "rve": {"shape": "cell", "wave": (0.08, 0.08)},
+        "thesis": {"atoms": 187, "frame": 54, "porosity": 0.17},
+    },
+    "spheres-513": {
+        "section": "5.4.1, Box 7",
+        "description": "3D cubic periodic RVE, radii 37-60.5, packing fraction 0.50",
+        "packing": {"dimension": 3, "n": 345, "radii": (37.0, 60.5), "packing_fraction": 0.50},
+        "rve": {"shape": "cell"},
+        "thesis": {"atoms": 513, "frame": 312, "links": 200, "packing_fraction": 0.50},
+    },
+    "spheres-4076": {
+        "section": "5.4.1, Box 7",
+        "description": "3D cubic periodic RVE, radii 30-60.5, packing fraction 0.52",
+        "packing": {"dimension": 3, "n": 3370, "radii": (30.0, 60.5), "packing_fraction": 0.52},
+        "rve": {"shape": "cell"},
+        "thesis": {"atoms": 4076, "frame": 1242, "links": 707, "packing_fraction": 0.52},
+    },
+}
+
+CRYSTAL = {
+    "fcc-4631": {
+        "section": "10.1.1",
+        "description": "fcc Cu cube of 10^3 unit cells including the far faces",
+        "builder": "fcc_cube",
+        "args": {"n": 10, "a": A_CU},
+        "thesis": {"atoms": 4631, "frame": 1202},
+    },
+    "fcc-void-34320": {
+        "section": "10.2.3",
+        "description": "fcc Cu cube of 20^3 unit cells, atoms within 2a of the centre removed",
+        "builder": "fcc_cube",
+        "args": {"n": 20, "a": A_CU, "void_radius": 2 * A_CU},
+        "thesis": {"atoms": 34320, "frame": 4802},
+    },
+    "tri-263-defect": {
+        "section": "10.2.1",
+        "description": "2D triangular Al lattice with a point defect (a vacancy at the centre)",
+        "builder": "triangular_lattice",
+        "args": {"nx": 16, "ny": 14, "a": R_AL_EAM, "vacancies": [(7.5 * R_AL_EAM, 7 * ROW * R_AL_EAM)]},
+        "thesis": {"atoms": 263, "frame": 60},
+    },
+    "tri-1440-two-defects": {
+        "section": "10.2.2",
+        "description": "2D triangular Al lattice with two opposite point defects (a vacancy and an interstitial)",
+        "builder": "triangular_lattice",
+        "args": {"nx": 37, "ny": 37, "a": R_AL_EAM,
+                 "vacancies": [(12.5 * R_AL_EAM, 19 * ROW * R_AL_EAM)],
+                 "interstitials": [(24.5 * R_AL_EAM, (18 + 1.0 / 3.0) * ROW * R_AL_EAM)]},
+        "thesis": {"atoms": 1440, "frame": 147},
+    },
+    "tri-2910-void": {
+        "section": "10.2.4",
+        "description": "2D triangular Al lattice l = 50 r0, h = 49.36 r0, elliptical void d_x = l/8, d_y = l/16 "
+                       "at (0.6 l, 0.55 l)",
+        "builder": "triangular_lattice",
+        "args": {"nx": 50, "ny": 57, "a": R_AL_LJ,
+                 "void": (30 * R_AL_LJ, 27.5 * R_AL_LJ, 50 / 16 * R_AL_LJ, 50 / 32 * R_AL_LJ)},
+        "thesis": {"atoms": 2910, "frame": 213, "void_atoms": 19},
+    },
+}
+
+
+def _with_thesis(rve, name, setup):
+    rve.info["setup"] = {"name": name, "section": setup["section"], "description": setup["description"]}
+    rve.info["thesis"] = dict(setup["thesis"])
+    return rve
+
+
+def granular_setup(name, seed=1, **overrides):
+    """Build one of the thesis-like granular setups (:data:`GRANULAR`).
+
+    ``overrides`` replace packing parameters (``n``, ``compress_steps`` ...).
+    """
+    from rvelab.builders.granular import granular_rve, periodic_packing
+    from rvelab.errors import SetupError
+
+    if name not in GRANULAR:
+        raise SetupError(f"granular_setup: unknown setup {name!r}; allowed: {', '.join(GRANULAR)}")
+    setup = GRANULAR[name]
+    kw = dict(setup["packing"])
+    kw.update(overrides)
+    packing = periodic_packing(kw.pop("n"), kw.pop("radii"), kw.pop("packing_fraction"), seed=seed, **kw)
+    return _with_thesis(granular_rve(packing, **setup["rve"]), name, setup)
+
+
+def crystal_setup(name, **overrides):
+    """Build one of the thesis's crystal setups (:data:`CRYSTAL`)."""
+    from rvelab.builders.crystal import fcc_cube
+    from rvelab.builders.lattice2d import triangular_lattice
+    from rvelab.errors import SetupError
+
+    if name not in CRYSTAL:
+        raise SetupError(f"crystal_setup: unknown setup {name!r}; allowed: {', '.join(CRYSTAL)}")
+    setup = CRYSTAL[name]
+    kw = dict(setup["args"])
+    kw.update(overrides)
+    build = {"fcc_cube": fcc_cube, "triangular_lattice": triangular_lattice}[setup["builder"]]
+    return _with_thesis(build(**kw), name, setup)
+
+
+def counts_table(rve):
+    """Rows (quantity, built, thesis) for the quantities the thesis reports."""
+    s = rve.summary()
+    thesis = s.get("thesis", {})
+    rows = []
+    for key in ("atoms", "frame", "links"):
+        if key in thesis:
+            rows.append((key, s[key], thesis[key]))
+    if "void_atoms" in thesis:
+        rows.append(("void_atoms", s.get("void", {}).get("removed_atoms"), thesis["void_atoms"]))
+    if "porosity" in thesis:
+        rows.append(("porosity", round(1 - s["packing_fraction"], 4), thesis["porosity"]))
+    if "packing_fraction" in thesis:
+        rows.append(("packing_fraction", round(s["packing_fraction"], 4), thesis["packing_fraction"]))
+    return rows
+
+
+__all__ = ["GRANULAR", "CRYSTAL", "granular_setup", "crystal_setup", "counts_table"]
