@@ -6,31 +6,7 @@ import pytest
 from rvelab.build import fcc_cube
 from rvelab.errors import SetupError
 from rvelab.frame import Frame
-
-
-def check_frame_identities(rve, rel=1e-10):
-    """Sum A_q = 0, (1/d) tr sum X_q (x) A_q = |V| = volume enclosed by the facets."""
-    from rvelab.builders.surface import check_closed, enclosed_volume
-
-    fr, d = rve.frame, rve.dimension
-    vol = fr.rves[0].volume
-    x = rve.positions[fr.tags - 1]
-    scale = vol ** ((d - 1) / d)
-    assert np.abs(fr.area.sum(axis=0)).max() < rel * scale
-    assert np.trace(x[:, :d].T @ fr.area[:, :d]) / d == pytest.approx(vol, rel=rel)
-    assert enclosed_volume(rve.positions, fr.facets - 1, d) == pytest.approx(vol, rel=rel)
-    check_closed(fr.facets, d)
-
-
-def check_links_are_translates(rve, tol=1e-12):
-    """X+ - X- is a lattice vector of the periodic cell, to tol relative to the cell size."""
-    fr, d = rve.frame, rve.dimension
-    cell = rve.cell[:d, :d]
-    dx = rve.positions[fr.links[:, 1] - 1, :d] - rve.positions[fr.links[:, 0] - 1, :d]
-    m = dx @ np.linalg.inv(cell)
-    assert np.all(np.abs(m - np.round(m)) < tol)
-    assert np.all(np.abs(np.round(m)).sum(axis=1) >= 1)
-    assert np.all(np.round(m) >= 0)  # from the - original to its + copies
+from rve_checks import check_frame_identities, check_links_are_translates, run_under_rve_linear
 
 
 def test_fcc_cube_counts_of_the_thesis():
@@ -137,3 +113,119 @@ def test_fcc_cube_rejects_bad_size():
         fcc_cube(4, 1.0, void_radius=9)
     with pytest.raises(SetupError, match=r"frame thickness must be >= 0 .* got -1"):
         fcc_cube(2, 1.0, thickness=-1)
+
+
+# --- 2D triangular lattices (thesis 10.2.1, 10.2.2, 10.2.4) -------------------------------
+
+
+def test_triangular_void_patch_of_the_thesis():
+    """10.2.4: l = 50 r0, h = 49.36 r0: 2929 sites, 213 surface atoms; the void removes 18 (thesis 19)."""
+    from rvelab.build import crystal_setup
+
+    rve = crystal_setup("tri-2910-void")
+    assert rve.info["lattice"]["sites"] == 2929
+    assert len(rve.frame.tags) == 213
+    assert rve.info["void"]["removed_atoms"] == 18 and rve.natoms == 2911
+    height = rve.positions[:, 1].max() / rve.info["lattice"]["a"]
+    assert height == pytest.approx(49.36, abs=0.01)
+    check_frame_identities(rve)
+    check_links_are_translates(rve)
+    assert rve.info["unlinked_frame_atoms"] == 213 - len(np.unique(rve.frame.links))
+
+
+@pytest.mark.parametrize("name, atoms, frame", [("tri-263-defect", 247, 60), ("tri-1440-two-defects", 1425, 147)])
+def test_triangular_defect_setups(name, atoms, frame):
+    from rvelab.build import crystal_setup
+
+    rve = crystal_setup(name)
+    assert (rve.natoms, len(rve.frame.tags)) == (atoms, frame)
+    check_frame_identities(rve)
+    check_links_are_translates(rve)
+    assert rve.summary()["thesis"]["frame"] == frame
+
+
+def test_triangular_surface_zigzag_and_periodic_rows():
+    from rvelab.build import triangular_lattice
+
+    rve = triangular_lattice(6, 4, 1.0)  # 5 rows: bottom and top rows are translates
+    x = rve.positions[rve.frame.tags - 1]
+    assert len(rve.frame.tags) == 7 + 7 + 2 * 3
+    links = rve.frame.links
+    # corner star, 5 bottom-top pairs, left-right pairs of the even interior row
+    assert len(links) == 3 + 5 + 1
+    assert set(np.round(x[:, 0] % 1.0, 9)) == {0.0, 0.5}
+    check_frame_identities(rve)
+    assert rve.volume < 6 * 4 * np.sqrt(3) / 2  # zig-zag sides cut the rectangle
+
+
+def test_triangular_frame_thickness():
+    from rvelab.build import triangular_lattice
+
+    thin = triangular_lattice(10, 8, 1.0)
+    thick = triangular_lattice(10, 8, 1.0, thickness=1.0)
+    assert len(thick.frame.tags) > len(thin.frame.tags)
+    assert np.count_nonzero(np.any(thick.frame.area != 0, axis=1)) == len(thin.frame.tags)
+    check_frame_identities(thick)
+
+
+def test_triangular_bad_defects():
+    from rvelab.build import triangular_lattice
+
+    with pytest.raises(SetupError, match=r"vacancy at \(0, 0\) would remove the surface atom"):
+        triangular_lattice(6, 6, 1.0, vacancies=[(0, 0)])
+    with pytest.raises(SetupError, match=r"void .* reaches the surface"):
+        triangular_lattice(6, 6, 1.0, void=(3, 2.5, 4, 1))
+    with pytest.raises(SetupError, match=r"interstitial at \(2.5, 0.866025\) sits on a lattice site"):
+        triangular_lattice(6, 6, 1.0, interstitials=[(2.5, 0.8660254)])
+    with pytest.raises(SetupError, match=r"triangular_lattice: nx must be an integer >= 2, got 1"):
+        triangular_lattice(1, 6, 1.0)
+
+
+def test_triangular_runs_under_rve_linear(lmp, tmp_path):
+    from rvelab.build import triangular_lattice
+
+    rve = triangular_lattice(8, 6, 1.1225, vacancies=[(4.5 * 1.1225, 3 * 0.9721)])
+    run_under_rve_linear(lmp, rve, tmp_path)
+
+
+# --- ASE in and out --------------------------------------------------------------------------
+
+
+def test_periodic_ase_crystal_gives_the_fcc_cube():
+    from ase.build import bulk
+
+    from rvelab.build import from_ase, to_ase
+
+    atoms = bulk("Cu", "fcc", a=3.61, cubic=True).repeat((4, 4, 4))
+    rve = from_ase(atoms)
+    ref = fcc_cube(4, 3.61)
+    assert (rve.natoms, len(rve.frame.tags), len(rve.frame.links)) == (ref.natoms, len(ref.frame.tags),
+                                                                         len(ref.frame.links))
+    assert rve.volume == pytest.approx(ref.volume, rel=1e-12)
+    np.testing.assert_allclose(np.sort(rve.positions, axis=0), np.sort(ref.positions, axis=0), atol=1e-9)
+    check_frame_identities(rve)
+    check_links_are_translates(rve)
+    assert rve.mass == pytest.approx(atoms.get_masses()[0])
+    back = from_ase(to_ase(rve))
+    np.testing.assert_array_equal(back.frame.links, rve.frame.links)
+    np.testing.assert_array_equal(back.frame.facets, rve.frame.facets)
+    np.testing.assert_array_equal(back.positions, rve.positions)
+
+
+def test_ase_round_trip_of_a_2d_lattice_and_a_block():
+    from ase import Atoms
+
+    from rvelab.build import from_ase, to_ase, triangular_lattice
+
+    tri = triangular_lattice(5, 4, 1.0)
+    atoms = to_ase(tri)
+    assert atoms.arrays["rvelab_frame"].sum() == len(tri.frame.tags)
+    back = from_ase(atoms)
+    assert back.summary() == tri.summary()
+    # a non-periodic block: frame = its surface layer
+    block = Atoms("Cu", positions=[[0, 0, 0]], cell=[1, 1, 1]).repeat((3, 3, 3))
+    block.pbc = False
+    rve = from_ase(block)
+    assert rve.natoms == 27 and len(rve.frame.tags) == 26
+    with pytest.raises(SetupError, match=r"from_ase: one species only"):
+        from_ase(Atoms("CuAu", positions=[[0, 0, 0], [1, 0, 0]]))

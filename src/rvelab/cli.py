@@ -1,4 +1,4 @@
-"""Command line: ``rvelab info``, ``rvelab demo``."""
+"""Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``."""
 
 import argparse
 import importlib.metadata as md
@@ -31,6 +31,121 @@ def cmd_demo(args):
     return 0
 
 
+def _report(rve, out):
+    from rvelab.builders.thesis import counts_table
+
+    s = rve.write(out)
+    print(f"wrote {out}/rve.data, rve.frame, summary.json: {s['atoms']} atoms, {s['frame']} frame atoms, "
+          f"{s['links']} links, {s['facets']} facets, |V| = {s['volume']:.6g}")
+    rows = counts_table(rve)
+    if rows:
+        print(f"{'':18}{'built':>10}{'thesis':>10}")
+        for key, built, thesis in rows:
+            print(f"{key:18}{built!s:>10}{thesis!s:>10}")
+    return 0
+
+
+def _failed(exc):
+    print(f"rvelab build: error: {exc}", file=sys.stderr)
+    return 2
+
+
+def cmd_build_granular(args):
+    from rvelab.build import granular_rve, granular_setup, periodic_packing
+    from rvelab.errors import SetupError
+
+    try:
+        if args.setup:
+            over = {} if args.compress_steps is None else {"compress_steps": args.compress_steps}
+            rve = granular_setup(args.setup, seed=args.seed, **over)
+        else:
+            missing = [o for o, v in (("--n", args.n), ("--radii", args.radii),
+                                      ("--packing-fraction", args.packing_fraction)) if v is None]
+            if missing:
+                raise SetupError(f"granular: give --setup NAME or all of --n, --radii, --packing-fraction "
+                                 f"(missing {', '.join(missing)})")
+            packing = periodic_packing(args.n, args.radii, args.packing_fraction, dimension=args.dimension,
+                                       seed=args.seed, aspect=args.aspect, skew=args.skew,
+                                       compress_steps=args.compress_steps or 20000)
+            rve = granular_rve(packing, shape=args.shape, wave=args.wave, circle_radius=args.circle_radius,
+                               density=args.density)
+    except SetupError as exc:
+        return _failed(exc)
+    return _report(rve, args.out)
+
+
+def cmd_build_crystal(args):
+    from rvelab.build import crystal_setup, fcc_cube, triangular_lattice
+    from rvelab.errors import SetupError
+
+    try:
+        if args.setup:
+            rve = crystal_setup(args.setup)
+        elif args.lattice == "fcc":
+            if args.cells is None or args.a is None:
+                raise SetupError("crystal: --lattice fcc needs --cells N and --a A")
+            rve = fcc_cube(args.cells, args.a, void_radius=args.void_radius, thickness=args.thickness,
+                           mass=args.mass)
+        elif args.lattice == "triangular":
+            if args.nx is None or args.ny is None or args.a is None:
+                raise SetupError("crystal: --lattice triangular needs --nx, --ny and --a")
+            rve = triangular_lattice(args.nx, args.ny, args.a, vacancies=args.vacancy or (),
+                                     interstitials=args.interstitial or (), void=args.void,
+                                     thickness=args.thickness, mass=args.mass)
+        else:
+            raise SetupError("crystal: give --setup NAME or --lattice fcc|triangular")
+    except SetupError as exc:
+        return _failed(exc)
+    return _report(rve, args.out)
+
+
+def cmd_build_setups(args):
+    from rvelab.build import CRYSTAL, GRANULAR
+
+    for kind, table in (("granular", GRANULAR), ("crystal", CRYSTAL)):
+        for name, setup in table.items():
+            counts = ", ".join(f"{k} {v}" for k, v in setup["thesis"].items())
+            print(f"{kind:9} {name:22} thesis {setup['section']}: {setup['description']} ({counts})")
+    return 0
+
+
+def add_build_parser(sub):
+    build = sub.add_parser("build", help="build an RVE: data file, frame file and summary.json")
+    kinds = build.add_subparsers(dest="kind", required=True)
+    g = kinds.add_parser("granular", help="periodic disc/sphere packing made by LAMMPS, cut into an RVE")
+    g.add_argument("--setup", help="a thesis-like setup (see 'rvelab build setups')")
+    g.add_argument("--dimension", type=int, default=3, choices=(2, 3))
+    g.add_argument("--n", type=int, help="particles in the periodic cell")
+    g.add_argument("--radii", type=float, nargs=2, metavar=("RMIN", "RMAX"))
+    g.add_argument("--packing-fraction", type=float)
+    g.add_argument("--seed", type=int, default=1)
+    g.add_argument("--shape", default="cell", choices=("cell", "circle"))
+    g.add_argument("--wave", type=float, nargs="+", help="curved sides: one amplitude per direction")
+    g.add_argument("--skew", type=float, nargs="+", help="cell tilt fractions: xy (2D) or xy xz yz (3D)")
+    g.add_argument("--aspect", type=float, nargs="+", help="relative edge lengths of the cell")
+    g.add_argument("--circle-radius", type=float)
+    g.add_argument("--compress-steps", type=int)
+    g.add_argument("--density", type=float, default=1.0)
+    g.add_argument("--out", required=True, help="output directory")
+    g.set_defaults(func=cmd_build_granular)
+    c = kinds.add_parser("crystal", help="fcc cube or 2D triangular lattice with a surface frame")
+    c.add_argument("--setup", help="a thesis setup (see 'rvelab build setups')")
+    c.add_argument("--lattice", choices=("fcc", "triangular"))
+    c.add_argument("--cells", type=int, help="fcc: unit cells per edge")
+    c.add_argument("--a", type=float, help="fcc lattice constant or triangular nearest-neighbour distance")
+    c.add_argument("--void-radius", type=float, help="fcc: remove atoms within this distance of the centre")
+    c.add_argument("--nx", type=int)
+    c.add_argument("--ny", type=int)
+    c.add_argument("--vacancy", type=float, nargs=2, action="append", metavar=("X", "Y"))
+    c.add_argument("--interstitial", type=float, nargs=2, action="append", metavar=("X", "Y"))
+    c.add_argument("--void", type=float, nargs=4, metavar=("CX", "CY", "AX", "AY"), help="elliptical void")
+    c.add_argument("--thickness", type=float, default=0.0, help="frame layer width (0: one atomic layer)")
+    c.add_argument("--mass", type=float, default=1.0)
+    c.add_argument("--out", required=True, help="output directory")
+    c.set_defaults(func=cmd_build_crystal)
+    kinds.add_parser("setups", help="list the thesis-like setups").set_defaults(func=cmd_build_setups)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -39,6 +154,7 @@ def main(argv=None):
     demo.add_argument("--out", default="results/demo.h5", help="HDF5 result file")
     demo.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
     demo.set_defaults(func=cmd_demo)
+    add_build_parser(sub)
     args = parser.parse_args(argv)
     return args.func(args)
 

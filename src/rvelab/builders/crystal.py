@@ -69,6 +69,12 @@ def crystal_block(positions, dimension, *, surface=None, thickness=0.0, builder=
     frame = surface | np.any(dist <= thickness * (1 + _TOL), axis=1)
 
     sidx = np.nonzero(surface)[0]
+    ncorner = int(np.count_nonzero(np.all((t == 0.0) | (t == 1.0), axis=1)))
+    if d == 3 and ncorner != 8:
+        raise SetupError(
+            f"{builder}: the block has atoms at {ncorner} of the 8 corners of its bounding box; a cuboid "
+            "frame needs all 8 (include the far faces, as fcc_cube does, or cut a periodic crystal)"
+        )
     if d == 3 or np.all(on_face[sidx]):
         facets = cell_surface(t[sidx], d)
     else:

@@ -410,9 +410,18 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
         "corner_atoms": int(np.count_nonzero(on.sum(axis=1) == d)),
         "unlinked_frame_atoms": int(len(unlinked)),
         "inverted_facets": _inverted_facets(x, facets, fidx, cut.t, d),
+        "frame_gap_max": _frame_gap(x[fidx], radii[fidx], facets, radii.min()),
         "max_overlap_rve": max_overlap(x, radii),
     })
     return RVE(positions=x, dimension=d, frame=fr, cell=cell.copy(), radii=radii, density=density, info=base)
+
+
+def _frame_gap(x, r, facets, rmin):
+    """Largest gap between neighbouring frame particles (along facet edges), in smallest diameters."""
+    f = np.asarray(facets)
+    edges = np.concatenate([f[:, [k, (k + 1) % f.shape[1]]] for k in range(f.shape[1])]) if f.shape[1] == 3 else f
+    gap = np.linalg.norm(x[edges[:, 0]] - x[edges[:, 1]], axis=1) - r[edges[:, 0]] - r[edges[:, 1]]
+    return float(max(gap.max(), 0.0) / (2.0 * rmin))
 
 
 def _inverted_facets(x, facets, fidx, t, d):
@@ -463,6 +472,7 @@ def _circle_rve(packing, radius, density, base):
     volume = enclosed_volume(x[tags - 1], seg_local, 2)
     v = particle_volumes(radii, 2)
     base.update({
+        "frame_gap_max": _frame_gap(x[tags - 1], radii[tags - 1], seg_local, radii.min()),
         "circle_radius": float(radius),
         "packing_fraction_rve": float((v[:nb].sum() + 0.5 * v[nb:].sum()) / volume),
         "max_overlap_rve": max_overlap(x, radii),

@@ -25,6 +25,10 @@ def triangular_sites(nx, ny, a):
     return np.concatenate(pts), np.concatenate(rows)
 
 
+def _pt(p):
+    return f"({float(p[0]):.6g}, {float(p[1]):.6g})"
+
+
 def _surface_of_rows(x, rows, ny):
     surf = (rows == 0) | (rows == ny)
     for j in range(1, ny):
@@ -79,8 +83,8 @@ def triangular_lattice(nx, ny, a, *, vacancies=(), interstitials=(), void=None, 
     for p in vacancies:
         k = int(np.argmin(np.hypot(x[:, 0] - p[0], x[:, 1] - p[1])))
         if surf[k]:
-            raise SetupError(f"{name}: vacancy at {tuple(p)} would remove the surface atom at "
-                             f"{tuple(x[k, :2])}; vacancies must be interior sites")
+            raise SetupError(f"{name}: vacancy at {_pt(p)} would remove the surface atom at "
+                             f"{_pt(x[k])}; vacancies must be interior sites")
         remove[k] = True
     if void is not None:
         cx, cy, ax, ay = (float(v) for v in void)
@@ -88,7 +92,7 @@ def triangular_lattice(nx, ny, a, *, vacancies=(), interstitials=(), void=None, 
             raise SetupError(f"{name}: void semi-axes must be > 0, got {ax}, {ay}")
         inside = ((x[:, 0] - cx) / ax) ** 2 + ((x[:, 1] - cy) / ay) ** 2 < 1.0
         if np.any(inside & surf):
-            raise SetupError(f"{name}: void {tuple(void)} reaches the surface; it must lie inside the patch")
+            raise SetupError(f"{name}: void {tuple(float(v) for v in void)} reaches the surface; it must lie inside the patch")
         info["void"] = {"centre": [cx, cy], "semi_axes": [ax, ay], "removed_atoms": int(inside.sum())}
         remove |= inside
     info["defects"] = {"vacancies": [list(map(float, p)) for p in vacancies],
@@ -99,10 +103,10 @@ def triangular_lattice(nx, ny, a, *, vacancies=(), interstitials=(), void=None, 
     width, height = nx * a, ny * ROW * a
     for p in extra:
         if not (0 < p[0] < width and 0 < p[1] < height):
-            raise SetupError(f"{name}: interstitial at {tuple(p[:2])} is outside the patch "
+            raise SetupError(f"{name}: interstitial at {_pt(p)} is outside the patch "
                              f"(0..{width}, 0..{height})")
         if np.hypot(*(x[:, :2] - p[:2]).T).min() < 0.25 * a:
-            raise SetupError(f"{name}: interstitial at {tuple(p[:2])} sits on a lattice site")
+            raise SetupError(f"{name}: interstitial at {_pt(p)} sits on a lattice site")
     x = np.concatenate([x, extra])
     surf = np.concatenate([surf, np.zeros(len(extra), dtype=bool)])
     return crystal_block(x, 2, surface=surf, thickness=thickness, builder=name, mass=mass, info=info)

@@ -1,0 +1,72 @@
+"""Checks shared by the builder tests: frame identities, periodic links, LAMMPS runs."""
+
+import numpy as np
+import pytest
+
+
+def check_frame_identities(rve, rel=1e-10):
+    """Sum A_q = 0, (1/d) tr sum X_q (x) A_q = |V| = volume enclosed by the facets, closed surface."""
+    from rvelab.builders.surface import check_closed, enclosed_volume
+
+    fr, d = rve.frame, rve.dimension
+    vol = fr.rves[0].volume
+    x = rve.positions[fr.tags - 1]
+    scale = vol ** ((d - 1) / d)
+    assert np.abs(fr.area.sum(axis=0)).max() < rel * scale
+    assert np.trace(x[:, :d].T @ fr.area[:, :d]) / d == pytest.approx(vol, rel=rel)
+    assert enclosed_volume(rve.positions, fr.facets - 1, d) == pytest.approx(vol, rel=rel)
+    check_closed(fr.facets, d)
+    assert set(np.unique(fr.facets)) <= set(fr.tags)
+
+
+def check_links_are_translates(rve, tol=1e-12):
+    """X+ - X- is a nonzero lattice vector of the periodic cell (to tol, relative), - to +."""
+    fr, d = rve.frame, rve.dimension
+    assert len(fr.links)
+    cell = rve.cell[:d, :d]
+    dx = rve.positions[fr.links[:, 1] - 1, :d] - rve.positions[fr.links[:, 0] - 1, :d]
+    m = dx @ np.linalg.inv(cell)
+    assert np.abs(m - np.round(m)).max() < tol
+    assert np.all(np.abs(np.round(m)).sum(axis=1) >= 1)
+    assert np.all(np.round(m) >= 0)
+    if rve.radii is not None:
+        np.testing.assert_array_equal(rve.radii[fr.links[:, 0] - 1], rve.radii[fr.links[:, 1] - 1])
+
+
+def run_under_rve_linear(lmp, rve, tmp_path, steps=50):
+    """Read an RVE written by the builders and run it a few steps under rve/linear."""
+    rve.write(tmp_path)
+    d = rve.dimension
+    if rve.radii is not None:
+        style = "sphere"
+        rmin = float(rve.radii.min())
+        mmin = 4.0 / 3.0 * np.pi * rmin**3 * rve.density
+        kn = 1000.0 * mmin  # normal stiffness: contact period ~ 0.2 time units for the lightest particle
+        pair = f"pair_style granular\npair_coeff * * hooke {kn!r} 0.5 tangential linear_nohistory 1.0 0.3"
+        integrate = "fix nve all nve/sphere"
+        dt = 0.002
+        fix_extra = "rotate fixed"
+    else:
+        style = "atomic"
+        pair = "pair_style lj/cut 2.5\npair_coeff 1 1 1.0 1.0"
+        integrate = "fix nve all nve"
+        dt = 0.002
+        fix_extra = ""
+    lmp.commands_string(f"""
+        units lj
+        dimension {d}
+        atom_style {style}
+        atom_modify map array
+        boundary s s {'p' if d == 2 else 's'}
+        comm_modify vel yes
+        read_data {tmp_path / 'rve.data'}
+        {pair}
+        velocity all create 0.01 4928 loop geom
+        fix D all rve/linear frame {tmp_path / 'rve.frame'} F 0.995 0.002 0 0 1 0 0 0 1 penalty 50 {fix_extra}
+        {integrate}
+        {'fix plane all enforce2d' if d == 2 else ''}
+        timestep {dt}
+        thermo_modify lost error
+        run {steps} post no
+    """)
+    assert lmp.get_natoms() == rve.natoms
