@@ -41,7 +41,7 @@ GRANULAR = {
     "spheres-513": {
         "section": "5.4.1, Box 7",
         "description": "3D cubic periodic RVE, radii 37-60.5, packing fraction 0.50",
-        "packing": {"dimension": 3, "n": 345, "radii": (37.0, 60.5), "packing_fraction": 0.50},
+        "packing": {"dimension": 3, "n": 350, "radii": (37.0, 60.5), "packing_fraction": 0.50},
         "rve": {"shape": "cell"},
         "thesis": {"atoms": 513, "frame": 312, "links": 200, "packing_fraction": 0.50},
     },
