@@ -60,11 +60,16 @@ class RVE:
 
         return summary(self)
 
-    def write_data(self, path, comment=None):
-        """Write the LAMMPS data file (``atom_style sphere`` with radii, else ``atomic``)."""
+    def write_data(self, path, mass=None, comment=None):
+        """Write the LAMMPS data file (``atom_style sphere`` with radii, else ``atomic``).
+
+        ``mass`` (crystals) overrides :attr:`mass` for this file.
+        """
+        from dataclasses import replace
+
         from rvelab.builders.write import write_data
 
-        write_data(self, path, comment=comment)
+        write_data(self if mass is None else replace(self, mass=float(mass)), path, comment=comment)
 
     def write(self, out):
         """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``."""
