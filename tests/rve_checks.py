@@ -33,36 +33,36 @@ def check_links_are_translates(rve, tol=1e-12):
         np.testing.assert_array_equal(rve.radii[fr.links[:, 0] - 1], rve.radii[fr.links[:, 1] - 1])
 
 
-def run_under_rve_linear(lmp, rve, tmp_path, steps=50):
-    """Read an RVE written by the builders and run it a few steps under rve/linear."""
+def run_under_frame_fix(lmp, rve, tmp_path, steps=50, style="rve/linear", options=None):
+    """Read an RVE written by the builders and run it a few steps under a frame fix (default D)."""
     rve.write(tmp_path)
     d = rve.dimension
     if rve.radii is not None:
-        style = "sphere"
+        atoms = "sphere"
         rmin = float(rve.radii.min())
         mmin = 4.0 / 3.0 * np.pi * rmin**3 * rve.density
         kn = 1000.0 * mmin  # normal stiffness: contact period ~ 0.2 time units for the lightest particle
         pair = f"pair_style granular\npair_coeff * * hooke {kn!r} 0.5 tangential linear_nohistory 1.0 0.3"
         integrate = "fix nve all nve/sphere"
         dt = 0.002
-        fix_extra = "rotate fixed"
+        fix_extra = "penalty 50 rotate fixed" if options is None else options
     else:
-        style = "atomic"
+        atoms = "atomic"
         pair = "pair_style lj/cut 2.5\npair_coeff 1 1 1.0 1.0"
         integrate = "fix nve all nve"
         dt = 0.002
-        fix_extra = ""
+        fix_extra = "penalty 50" if options is None else options
     lmp.commands_string(f"""
         units lj
         dimension {d}
-        atom_style {style}
+        atom_style {atoms}
         atom_modify map array
         boundary s s {'p' if d == 2 else 's'}
         comm_modify vel yes
         read_data {tmp_path / 'rve.data'}
         {pair}
         velocity all create 0.01 4928 loop geom
-        fix D all rve/linear frame {tmp_path / 'rve.frame'} F 0.995 0.002 0 0 1 0 0 0 1 penalty 50 {fix_extra}
+        fix D all {style} frame {tmp_path / 'rve.frame'} F 0.995 0.002 0 0 1 0 0 0 1 {fix_extra}
         {integrate}
         {'fix plane all enforce2d' if d == 2 else ''}
         timestep {dt}

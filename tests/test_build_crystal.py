@@ -6,7 +6,7 @@ import pytest
 from rvelab.build import fcc_cube
 from rvelab.errors import SetupError
 from rvelab.frame import Frame
-from rve_checks import check_frame_identities, check_links_are_translates, run_under_rve_linear
+from rve_checks import check_frame_identities, check_links_are_translates, run_under_frame_fix
 
 
 def test_fcc_cube_counts_of_the_thesis():
@@ -185,7 +185,7 @@ def test_triangular_runs_under_rve_linear(lmp, tmp_path):
     from rvelab.build import triangular_lattice
 
     rve = triangular_lattice(8, 6, 1.1225, vacancies=[(4.5 * 1.1225, 3 * 0.9721)])
-    run_under_rve_linear(lmp, rve, tmp_path)
+    run_under_frame_fix(lmp, rve, tmp_path)
 
 
 # --- ASE in and out --------------------------------------------------------------------------

@@ -7,7 +7,7 @@ from rvelab.build import granular_rve, granular_setup, max_overlap, periodic_pac
 from rvelab.builders.granular import OVERLAP_TOL, particle_volumes
 from rvelab.errors import SetupError
 from rvelab.frame import Frame
-from rve_checks import check_frame_identities, check_links_are_translates, run_under_rve_linear
+from rve_checks import check_frame_identities, check_links_are_translates, run_under_frame_fix
 
 PHI2, PHI3 = 0.82, 0.50
 
@@ -126,11 +126,19 @@ def test_written_files(pack2d, tmp_path):
 @pytest.mark.parametrize("which", ["pack2d", "pack3d"])
 def test_granular_rve_runs_under_rve_linear(which, request, lmp, tmp_path):
     rve = granular_rve(request.getfixturevalue(which))
-    run_under_rve_linear(lmp, rve, tmp_path)
+    run_under_frame_fix(lmp, rve, tmp_path)
+
+
+@pytest.mark.parametrize("style", ["rve/periodic", "rve/traction"])
+def test_granular_rve_runs_under_periodic_and_traction(style, pack3d, lmp, tmp_path):
+    """Once the P and S fixes exist: a few steps with their defaults lose no atom."""
+    if not lmp.has_style("fix", style):
+        pytest.skip(f"fix {style} is not in this plugin yet")
+    run_under_frame_fix(lmp, granular_rve(pack3d), tmp_path, style=style, options="")
 
 
 def test_circle_runs_under_rve_linear(pack2d, lmp, tmp_path):
-    run_under_rve_linear(lmp, granular_rve(pack2d, shape="circle"), tmp_path)
+    run_under_frame_fix(lmp, granular_rve(pack2d, shape="circle"), tmp_path)
 
 
 def test_thesis_like_2d_wavy_setup():
