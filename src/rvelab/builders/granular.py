@@ -129,7 +129,8 @@ def periodic_packing(n, radii, packing_fraction, *, dimension=3, seed=0, aspect=
         raise SetupError(f"{name}: dimension must be 2 or 3, got {dimension}")
     _check_number(name, "n", n, lo=1, integer=True)
     _check_number(name, "packing_fraction", packing_fraction, lo=0, hi=0.9 if dimension == 2 else 0.74)
-    _check_number(name, "seed", seed, lo=-1, integer=True)
+    if isinstance(seed, bool) or not np.isscalar(seed) or int(seed) != seed or seed < 0:
+        raise SetupError(f"{name}: seed must be an integer >= 0, got {seed!r}")
     _check_number(name, "compress_steps", compress_steps, lo=0, integer=True)
     try:
         rmin, rmax = (float(r) for r in radii)
@@ -384,7 +385,8 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
     faces[corner] = True
     cut = cut_periodic(packing.positions, cell, packing.lo, faces, t, d)
     x = cut.positions
-    x[:, 2] = 0.0 if d == 2 else x[:, 2]
+    if d == 2:
+        x[:, 2] = 0.0
     radii = r[cut.source]
     fidx = np.nonzero(cut.frame)[0]
     facets = cell_surface(cut.t[fidx], d)
