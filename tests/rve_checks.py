@@ -14,6 +14,8 @@ def check_frame_identities(rve, rel=1e-10):
     scale = vol ** ((d - 1) / d)
     assert np.abs(fr.area.sum(axis=0)).max() < rel * scale
     assert np.trace(x[:, :d].T @ fr.area[:, :d]) / d == pytest.approx(vol, rel=rel)
+    # the full tensor: sum X_q (x) A_q = |V| 1 (G = 0 at F = 1 for the traction constraint)
+    np.testing.assert_allclose(x[:, :d].T @ fr.area[:, :d], vol * np.eye(d), rtol=0, atol=rel * vol)
     assert enclosed_volume(rve.positions, fr.facets - 1, d) == pytest.approx(vol, rel=rel)
     check_closed(fr.facets, d)
     assert set(np.unique(fr.facets)) <= set(fr.tags)

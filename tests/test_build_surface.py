@@ -39,6 +39,7 @@ def test_parallelepiped_identities(dim, jitter):
     a = area_vectors(x, facets)
     assert np.abs(a.sum(axis=0)).max() < 1e-12 * vol
     assert np.trace(x.T @ a[:, :dim]) / dim == pytest.approx(vol, rel=1e-12)
+    np.testing.assert_allclose(x.T @ a[:, :dim], vol * np.eye(dim), atol=1e-12 * vol)
     assert enclosed_volume(x, facets, dim) == pytest.approx(vol, rel=1e-12)
     # every point is a vertex; a face point not on an edge has an area vector along its face normal
     assert len(np.unique(facets)) == len(t)

@@ -5,7 +5,8 @@ Its facets are triangles in 3D and segments in 2D, ordered counter-clockwise see
 from outside, so their normals point outward. The area vector of a frame particle
 is the sum over its facets of 1/3 (3D) or 1/2 (2D) of the facet's area normal
 (thesis 4.47-4.48); for a closed surface ``sum_q A_q = 0`` and
-``|V| = (1/d) tr sum_q X_q (x) A_q``.
+``sum_q X_q (x) A_q = |V| 1`` exactly (a facet's share is its centroid times
+its area normal), so ``|V| = (1/d) tr sum_q X_q (x) A_q``.
 
 A cell-shaped RVE (cuboid, parallelepiped or a periodic cell with curved sides)
 is described by the *cell coordinates* ``t`` of its frame points: ``t`` runs over
