@@ -3,7 +3,7 @@
 :func:`periodic_packing` inserts the particles at random into a dilute periodic
 LAMMPS box (``create_atoms random ... overlap``), compresses the box to the
 target packing fraction with ``fix deform`` under damped dynamics and relaxes
-the packing by energy minimisation at the final box, all with a harmonic
+the packing at the final box by damped dynamics and FIRE minimisation, all with a harmonic
 repulsion between overlapping particles (``pair_style lepton/sphere``). The
 radii come from numpy's generator for ``seed`` and LAMMPS's seed is drawn from
 it, so a seed fixes the packing (on one MPI rank, which the builder uses).
@@ -129,7 +129,8 @@ def periodic_packing(n, radii, packing_fraction, *, dimension=3, seed=0, aspect=
         raise SetupError(f"{name}: dimension must be 2 or 3, got {dimension}")
     _check_number(name, "n", n, lo=1, integer=True)
     _check_number(name, "packing_fraction", packing_fraction, lo=0, hi=0.9 if dimension == 2 else 0.74)
-    _check_number(name, "seed", seed, lo=-1, integer=True)
+    if isinstance(seed, bool) or not np.isscalar(seed) or int(seed) != seed or seed < 0:
+        raise SetupError(f"{name}: seed must be an integer >= 0, got {seed!r}")
     _check_number(name, "compress_steps", compress_steps, lo=0, integer=True)
     try:
         rmin, rmax = (float(r) for r in radii)
@@ -253,8 +254,9 @@ def _run_packing(lmp, commands, n, unit, d, l0, tilt0, l1, tilt1, seed, compress
         thermo_style custom step pe ke
         run {int(compress_steps)}
         unfix squeeze
+        run {int(compress_steps) // 4}
         unfix drag
-        min_style cg
+        min_style fire
         minimize 0.0 1e-10 10000 100000
     """, where)
     return {"compress_steps": int(compress_steps), "pair_energy_after_relax": float(lmp.get_thermo("pe"))}
@@ -383,7 +385,8 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
     faces[corner] = True
     cut = cut_periodic(packing.positions, cell, packing.lo, faces, t, d)
     x = cut.positions
-    x[:, 2] = 0.0 if d == 2 else x[:, 2]
+    if d == 2:
+        x[:, 2] = 0.0
     radii = r[cut.source]
     fidx = np.nonzero(cut.frame)[0]
     facets = cell_surface(cut.t[fidx], d)
@@ -409,9 +412,18 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
         "corner_atoms": int(np.count_nonzero(on.sum(axis=1) == d)),
         "unlinked_frame_atoms": int(len(unlinked)),
         "inverted_facets": _inverted_facets(x, facets, fidx, cut.t, d),
+        "frame_gap_max": _frame_gap(x[fidx], radii[fidx], facets, radii.min()),
         "max_overlap_rve": max_overlap(x, radii),
     })
     return RVE(positions=x, dimension=d, frame=fr, cell=cell.copy(), radii=radii, density=density, info=base)
+
+
+def _frame_gap(x, r, facets, rmin):
+    """Largest gap between neighbouring frame particles (along facet edges), in smallest diameters."""
+    f = np.asarray(facets)
+    edges = np.concatenate([f[:, [k, (k + 1) % f.shape[1]]] for k in range(f.shape[1])]) if f.shape[1] == 3 else f
+    gap = np.linalg.norm(x[edges[:, 0]] - x[edges[:, 1]], axis=1) - r[edges[:, 0]] - r[edges[:, 1]]
+    return float(max(gap.max(), 0.0) / (2.0 * rmin))
 
 
 def _inverted_facets(x, facets, fidx, t, d):
@@ -462,6 +474,7 @@ def _circle_rve(packing, radius, density, base):
     volume = enclosed_volume(x[tags - 1], seg_local, 2)
     v = particle_volumes(radii, 2)
     base.update({
+        "frame_gap_max": _frame_gap(x[tags - 1], radii[tags - 1], seg_local, radii.min()),
         "circle_radius": float(radius),
         "packing_fraction_rve": float((v[:nb].sum() + 0.5 * v[nb:].sum()) / volume),
         "max_overlap_rve": max_overlap(x, radii),
