@@ -79,20 +79,6 @@ def surface_frame(lmp, path, tol=1e-6):
 
 
 
-def _fcc_face_facets(ij, nx, ny):
-    """Triangles of an fcc cube face: 4 per cell, around the cell's face-centre atom.
-
-    ``ij`` maps doubled in-face lattice coordinates (2i, 2j) to atom indices.
-    """
-    tris = []
-    for i in range(0, 2 * nx, 2):
-        for j in range(0, 2 * ny, 2):
-            c = ij[(i + 1, j + 1)]
-            ring = [ij[(i, j)], ij[(i + 2, j)], ij[(i + 2, j + 2)], ij[(i, j + 2)]]
-            tris += [[c, ring[k], ring[(k + 1) % 4]] for k in range(4)]
-    return tris
-
-
 def lj_islands(lmp, offsets, cells=2, style="atomic", density=0.9):
     """fcc LJ blocks of cells^3 unit cells, one per offset (in lattice units), in one box.
 
@@ -157,36 +143,19 @@ def fcc_box_frame(lmp, path, a, periodic=True, tag_ranges=None):
 
 
 def _fcc_block_frame(tags, x, a, tol=0.3):
+    """Frame of one (possibly relaxed) fcc block, meshed in its lattice coordinates."""
+    from rvelab.builders.periodic_cut import periodic_links
+    from rvelab.builders.surface import area_vectors, cell_surface, enclosed_volume
+
     lo, span = x.min(axis=0), np.ptp(x, axis=0)
-    half = 2 * np.rint(span / a) * (x - lo) / span  # in half cells of the (relaxed) block
-    s = np.rint(half).astype(int)
-    assert np.abs(half - s).max() < tol, "positions too far from the fcc lattice"
-    n = s.max(axis=0)
-    on = np.any((s == 0) | (s == n), axis=1)
-    site = {tuple(p): i for i, p in enumerate(s)}
-    # P: every site with a coordinate on a far face is linked to its copy on the near faces
-    links = []
-    for i in np.nonzero(on)[0]:
-        far = s[i] == n
-        if far.any():
-            links.append([tags[site[tuple(np.where(far, 0, s[i]))]], tags[i]])
-    # S: closed surface of the six faces, outward
-    facets = []
+    cells = np.rint(span / a)
+    half = 2 * cells * (x - lo) / span  # in half cells of the (relaxed) block
+    assert np.abs(half - np.rint(half)).max() < tol, "positions too far from the fcc lattice"
+    t = np.rint(half) / (2 * cells)  # lattice cell coordinates, exactly 0 or 1 on the faces
+    on = np.any((t == 0.0) | (t == 1.0), axis=1)
+    facets = cell_surface(t[on], 3)
+    links, _ = periodic_links(t[on], tags[on])
     centre = x.mean(axis=0)
-    for axis in range(3):
-        u, v = [d for d in range(3) if d != axis]
-        for side in (0, n[axis]):
-            ij = {(p[u], p[v]): i for i, p in enumerate(s) if p[axis] == side}
-            for t in _fcc_face_facets(ij, n[u] // 2, n[v] // 2):
-                nrm = np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]])
-                if np.dot(nrm, x[t[0]] - centre) < 0:
-                    t = [t[0], t[2], t[1]]
-                facets.append(t)
-    facets = np.array(facets)
-    area = np.zeros((len(x), 3))
-    for t in facets:
-        area[t] += 0.5 * np.cross(x[t[1]] - x[t[0]], x[t[2]] - x[t[0]]) / 3.0
-    vol = np.einsum("fi,fi->f", x[facets[:, 0]] - centre,
-                    np.cross(x[facets[:, 1]] - centre, x[facets[:, 2]] - centre)).sum() / 6.0
-    return {"tags": tags[on], "area": area[on], "links": links, "facets": tags[facets],
-            "volume": float(vol), "centre": centre}
+    return {"tags": tags[on], "area": area_vectors(x[on], facets), "links": links.tolist(),
+            "facets": tags[on][facets], "volume": float(enclosed_volume(x[on] - centre, facets, 3)),
+            "centre": centre}

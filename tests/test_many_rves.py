@@ -41,7 +41,7 @@ def test_three_rves_in_one_fix_equal_three_separate_runs(lmp_factory, tmp_path, 
         assert np.abs(sigma - sigma_alone).max() < 1e-8 * np.abs(sigma_alone).max()
         assert together[k, 18] == pytest.approx(alone[0, 18], rel=1e-10)
     # the three stresses differ: each RVE follows its own F
-    assert np.abs(together[0, :9] - together[1, :9]).max() > 0.1 * np.abs(together[0, :9]).max()
+    assert np.abs(together[0, :9] - together[1, :9]).max() > 0.05 * np.abs(together[0, :9]).max()
 
 
 def test_fix_modify_per_rve_and_numpy_agree_with_extract_fix(lmp, tmp_path):

@@ -5,6 +5,7 @@ Every builder returns an :class:`RVE`; ``RVE.write(dir)`` writes ``rve.data``,
 
 * crystals: :func:`fcc_cube`, :func:`triangular_lattice`, :func:`crystal_block`;
 * granular: :func:`periodic_packing` (LAMMPS) and :func:`granular_rve`;
+* K copies of one RVE as islands for one fix: :func:`islands`;
 * the thesis's setups: :func:`granular_setup`, :func:`crystal_setup`;
 * ASE: :func:`to_ase`, :func:`from_ase`, :func:`periodic_crystal`;
 * frame surfaces: :func:`area_vectors`, :func:`enclosed_volume`,
@@ -14,6 +15,7 @@ Every builder returns an :class:`RVE`; ``RVE.write(dir)`` writes ``rve.data``,
 from rvelab.builders.ase_io import from_ase, periodic_crystal, to_ase
 from rvelab.builders.crystal import CrystalRVE, crystal_block, fcc_cube
 from rvelab.builders.granular import Packing, granular_rve, max_overlap, periodic_packing
+from rvelab.builders.islands import islands
 from rvelab.builders.lattice2d import triangular_lattice
 from rvelab.builders.periodic_cut import periodic_links
 from rvelab.builders.rve import RVE
@@ -29,6 +31,7 @@ __all__ = [
     "triangular_lattice",
     "periodic_packing",
     "granular_rve",
+    "islands",
     "max_overlap",
     "granular_setup",
     "crystal_setup",
