@@ -7,20 +7,28 @@ Scenes:
             velocity field
 
 For each scene the runs without a fix and with rve/linear, rve/periodic and
-rve/traction are separate LAMMPS instances in one process, run in turn, so
-they see the same machine load. Wall-clock rates here vary by tens of percent
-between repeats, so the cost is read from LAMMPS's own timer breakdown: the
-growth of the 'Modify' share (the integrator plus the rve fix) of the loop
-time. The wall-clock ratio is printed as well.
+rve/traction are separate LAMMPS instances in one process, run in turn and
+repeated, so they see the same machine load. Two measures of the fix's cost
+are printed: the ratio of CPU time per step (this process's CPU time, less
+sensitive to other load than the wall clock) against the run without the
+fix, and the fix's own time from LAMMPS's timer breakdown: 'Modify' (the
+integrator plus the rve fix) per step minus 'Modify' per step of the run
+without it (the integrator alone), as a fraction of the step with the fix.
+The second is the cost of the fix; the first also contains any change of the
+pair work (a free granular island slowly loses contacts, a held one does
+not). Medians over the repeats.
 
     .venv/bin/python benchmarks/fix_overhead.py [--scene cu|granular|all] [--steps 500] [--repeats 3]
+                                                [--workdir DIR]
 """
 
 import argparse
+import json
 import re
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -53,9 +61,14 @@ def cu_scene(work):
 def granular_scene(work):
     from rvelab.builders.granular import granular_rve, periodic_packing
 
-    packing = periodic_packing(4000, (0.8, 1.2), 0.60, dimension=3, seed=7)
-    rve = granular_rve(packing, density=1.0)
-    rve.write(work)
+    if (work / "rve.data").exists():  # a packing left by an earlier run (--workdir)
+        from rvelab.frame import Frame
+
+        rve = SimpleNamespace(natoms=json.loads((work / "summary.json").read_text())["atoms"],
+                              frame=Frame.read(work / "rve.frame"))
+    else:
+        rve = granular_rve(periodic_packing(4000, (0.8, 1.2), 0.60, dimension=3, seed=7), density=1.0)
+        rve.write(work)
     setup = f"""
         units lj
         atom_style sphere
@@ -81,7 +94,9 @@ def instance(work, setup, style, args):
     lmp = rvelab.lammps_instance(log=str(log))
     lmp.commands_string(setup)
     if style:
-        lmp.command(f"fix C all {style} frame {work / 'rve.frame'} F 0.99 0 0.01 0 1 0 0 0 1 {args}")
+        # F = 1: the fix does all its work, and no remap changes the contacts the pair
+        # style sees, so both runs do the same pair work
+        lmp.command(f"fix C all {style} frame {work / 'rve.frame'} {args}")
         lmp.command("fix_modify C energy yes")
         lmp.command("thermo_style custom step pe f_C[1]")
     lmp.command("thermo 100")
@@ -90,18 +105,19 @@ def instance(work, setup, style, args):
 
 
 def timed_run(lmp, log, steps):
-    """(steps/s by wall clock, Modify seconds, loop seconds) of one run."""
-    t0 = time.perf_counter()
+    """(steps per CPU second of this process, Modify seconds, loop seconds) of one run."""
+    t0 = time.process_time()
     lmp.command(f"run {steps} pre no")
-    rate = steps / (time.perf_counter() - t0)
+    rate = steps / (time.process_time() - t0)
     text = log.read_text()
     loop = float(re.findall(r"Loop time of ([0-9.eE+-]+)", text)[-1])
     modify = float(re.findall(r"^Modify\s*\|\s*([0-9.eE+-]+)", text, re.M)[-1])
     return rate, modify, loop
 
 
-def bench(name, scene, steps, repeats):
-    work = Path(tempfile.mkdtemp())
+def bench(name, scene, steps, repeats, workdir):
+    work = Path(workdir) / name if workdir else Path(tempfile.mkdtemp())
+    work.mkdir(parents=True, exist_ok=True)
     rve, setup, penalty = scene(work)
     print(f"\n{name}: {rve.natoms} atoms, {len(rve.frame.tags)} frame atoms, "
           f"{len(rve.frame.links)} links, {steps} steps x {repeats} repeats")
@@ -110,17 +126,20 @@ def bench(name, scene, steps, repeats):
     for _ in range(repeats):
         for s in STYLES:
             results[s].append(timed_run(*runs[s], steps))
+            results[s].append(timed_run(*runs[s], steps))
     for lmp, _ in runs.values():
         lmp.close()
-    print(f"{'fix':>13} {'steps/s':>9} {'wall ratio':>11} {'Modify share':>13} {'fix cost of step':>17}")
+    print(f"{'fix':>13} {'steps/CPU s':>12} {'CPU ratio':>10} {'step us':>9} {'fix us':>8} "
+          f"{'fix share of step':>18}")
     base = np.array(results[None])
-    base_share = np.median(base[:, 1] / base[:, 2])
+    base_modify = np.median(base[:, 1]) / steps
     for s in STYLES:
         r = np.array(results[s])
-        share = np.median(r[:, 1] / r[:, 2])
+        step = np.median(r[:, 2]) / steps
+        fix = np.median(r[:, 1]) / steps - base_modify
         ratio = np.median(base[:, 0] / r[:, 0])
-        cost = "" if s is None else f"{share - base_share:17.2%}"
-        print(f"{s or 'none':>13} {np.median(r[:, 0]):9.1f} {ratio:11.3f} {share:13.2%} {cost}")
+        cost = "" if s is None else f"{1e6 * fix:8.1f} {fix / step:18.2%}"
+        print(f"{s or 'none':>13} {np.median(r[:, 0]):12.1f} {ratio:10.3f} {1e6 * step:9.1f} {cost}")
 
 
 def main():
@@ -128,10 +147,11 @@ def main():
     parser.add_argument("--scene", choices=["cu", "granular", "all"], default="all")
     parser.add_argument("--steps", type=int, default=500)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--workdir", help="keep the RVEs here and reuse a granular packing found there")
     args = parser.parse_args()
     scenes = {"cu": cu_scene, "granular": granular_scene}
     for name in (scenes if args.scene == "all" else [args.scene]):
-        bench(name, scenes[name], args.steps, args.repeats)
+        bench(name, scenes[name], args.steps, args.repeats, args.workdir)
 
 
 if __name__ == "__main__":

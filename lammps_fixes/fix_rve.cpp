@@ -37,7 +37,7 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
     eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
-    centroid_flag(-1), guard_warn(0), reduced(0), nframe(0), f_variable(0), f_stale(1),
+    centroid_flag(-1), guard_warn(0), reduced(0), orientations_pending(0), nframe(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
 }
@@ -189,8 +189,8 @@ FixRVE::~FixRVE()
 
 int FixRVE::setmask()
 {
-  int mask = POST_FORCE | MIN_POST_FORCE | PRE_EXCHANGE | MIN_PRE_EXCHANGE;
-  if (rotation_flag) mask |= POST_INTEGRATE;
+  int mask = POST_FORCE | MIN_POST_FORCE | PRE_EXCHANGE | MIN_PRE_EXCHANGE | PRE_NEIGHBOR |
+      MIN_PRE_NEIGHBOR;
   return mask;
 }
 
@@ -483,21 +483,24 @@ void FixRVE::gather_reference()
 
 void FixRVE::gather_current(bool orientations)
 {
-  const int w = orientations ? 7 : 3;
-  std::vector<double> buf(w * nframe, 0.0), all(w * nframe);
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
-    double *b = &buf[w * ((int) state[i][FRAME] - 1)];
-    unwrapped(i, b);
-    if (orientations)
-      for (int c = 0; c < 4; c++) b[3 + c] = state[i][QW + c];
+  // one rank owns every frame atom: fill the copies directly
+  const bool serial = comm->nprocs == 1;
+  double *x = xframe.data(), *q = qframe.data();
+  if (!serial) {
+    gather_buf.assign((orientations ? 7 : 3) * nframe, 0.0);
+    x = gather_buf.data();
+    q = x + 3 * nframe;
   }
-  MPI_Allreduce(buf.data(), all.data(), w * nframe, MPI_DOUBLE, MPI_SUM, world);
-  for (int q = 0; q < nframe; q++) {
-    for (int c = 0; c < 3; c++) xframe[3 * q + c] = all[w * q + c];
+  for (int i : frame_local) {
+    const int m = (int) state[i][FRAME] - 1;
+    unwrapped(i, &x[3 * m]);
+    if (orientations_pending) advance_orientation(i);
     if (orientations)
-      for (int c = 0; c < 4; c++) qframe[4 * q + c] = all[w * q + 3 + c];
+      for (int c = 0; c < 4; c++) q[4 * m + c] = state[i][QW + c];
   }
+  if (serial) return;
+  MPI_Allreduce(x, xframe.data(), 3 * nframe, MPI_DOUBLE, MPI_SUM, world);
+  if (orientations) MPI_Allreduce(q, qframe.data(), 4 * nframe, MPI_DOUBLE, MPI_SUM, world);
 }
 
 /* ----------------------------------------------------------------------
@@ -507,32 +510,43 @@ void FixRVE::gather_current(bool orientations)
    uniform translation is a null vector of the link and traction operators.
 ------------------------------------------------------------------------- */
 
-void FixRVE::add_centroid_forces()
+void FixRVE::centroid_offsets(std::vector<double> &d) const
 {
-  if (centroid_flag != 1) return;
   std::vector<double> xc(3 * nrve, 0.0);
   for (int q = 0; q < nframe; q++) {
     const int k = frame.atoms[q].rve;
     for (int c = 0; c < 3; c++) xc[3 * k + c] += mframe[q] * xframe[3 * q + c];
   }
-  std::vector<double> d(3 * nrve);
+  d.assign(3 * nrve, 0.0);
   for (int k = 0; k < nrve; k++) {
     const double *o = frame.rves[k].origin;
     double rel[3], t[3];
     for (int c = 0; c < 3; c++) rel[c] = centroid_ref[3 * k + c] - o[c];
     matvec3(&fbar[9 * k], rel, t);
-    double e = 0.0;
-    for (int c = 0; c < 3; c++) {
-      d[3 * k + c] = xc[3 * k + c] / centroid_mass[k] - o[c] - t[c];
-      if (dim == 2 && c == 2) d[3 * k + c] = 0.0;
-      e += d[3 * k + c] * d[3 * k + c];
-    }
-    tally_energy_once(k, 0.5 * centroid_k[k] * e);
+    for (int c = 0; c < dim; c++) d[3 * k + c] = xc[3 * k + c] / centroid_mass[k] - o[c] - t[c];
   }
+}
+
+void FixRVE::add_centroid_forces()
+{
+  if (centroid_flag != 1) return;
+  std::vector<double> d;
+  centroid_offsets(d);
   for (int q = 0; q < nframe; q++) {
     const int k = frame.atoms[q].rve;
     const double s = centroid_k[k] * mframe[q] / centroid_mass[k];
     for (int c = 0; c < 3; c++) aframe[3 * q + c] -= s * d[3 * k + c];
+  }
+}
+
+void FixRVE::tally_centroid_energy()
+{
+  if (centroid_flag != 1) return;
+  std::vector<double> d;
+  centroid_offsets(d);
+  for (int k = 0; k < nrve; k++) {
+    const double *dk = &d[3 * k];
+    tally_energy(k, 0.5 * centroid_k[k] * (dk[0] * dk[0] + dk[1] * dk[1] + dk[2] * dk[2]));
   }
 }
 
@@ -544,13 +558,10 @@ void FixRVE::apply_frame_forces(bool torques)
 {
   double **f = atom->f;
   double **torque = atom->torque;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+  for (int i : frame_local) {
     const int q = (int) state[i][FRAME] - 1;
-    const int k = (int) state[i][RVE] - 1;
     const double *a = &aframe[3 * q];
     for (int c = 0; c < 3; c++) f[i][c] += a[c];
-    tally_support(k, a, &xframe[3 * q]);
     if (torques) {
       const double *t = &tframe[3 * q];
       if (dim == 2) torque[i][2] += t[2];
@@ -560,9 +571,9 @@ void FixRVE::apply_frame_forces(bool torques)
   }
 }
 
-void FixRVE::tally_energy_once(int k, double e)
+void FixRVE::tally_frame_support()
 {
-  if (comm->me == 0) acc[NACC * k + AENERGY] += e;
+  for (int q = 0; q < nframe; q++) tally_support(frame.atoms[q].rve, &aframe[3 * q], &xframe[3 * q]);
 }
 
 /* ----------------------------------------------------------------------
@@ -579,6 +590,27 @@ void FixRVE::setup_pre_exchange()
   fprev = fbar;
 }
 
+/* ----------------------------------------------------------------------
+   after exchange and sort: which local atoms are frame atoms
+------------------------------------------------------------------------- */
+
+void FixRVE::setup_pre_neighbor()
+{
+  pre_neighbor();
+}
+
+void FixRVE::min_pre_neighbor()
+{
+  pre_neighbor();
+}
+
+void FixRVE::pre_neighbor()
+{
+  frame_local.clear();
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && state[i][FRAME] > 0.0) frame_local.push_back(i);
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixRVE::setup(int)
@@ -593,7 +625,9 @@ void FixRVE::min_setup(int)
 
 void FixRVE::post_force(int)
 {
+  orientations_pending = rotation_flag;
   compute_constraint();
+  orientations_pending = 0;
 }
 
 void FixRVE::min_post_force(int)
@@ -602,20 +636,16 @@ void FixRVE::min_post_force(int)
 }
 
 /* ----------------------------------------------------------------------
-   advance frame orientations with the half-step omega of velocity Verlet
+   turn a frame orientation by the half-step omega of velocity Verlet. Done
+   in post_force rather than post_integrate: omega is the same there (it
+   changes again only in final_integrate).
 ------------------------------------------------------------------------- */
 
-void FixRVE::post_integrate()
+void FixRVE::advance_orientation(int i)
 {
-  const double dt = update->dt;
-  double **omega = atom->omega;
-  const int *mask = atom->mask;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
-    double w[3] = {omega[i][0], omega[i][1], omega[i][2]};
-    if (dim == 2) w[0] = w[1] = 0.0;
-    quat_advance(&state[i][QW], w, dt);
-  }
+  const double *om = atom->omega[i];
+  const double w[3] = {dim == 2 ? 0.0 : om[0], dim == 2 ? 0.0 : om[1], om[2]};
+  quat_advance(&state[i][QW], w, update->dt);
 }
 
 /* ----------------------------------------------------------------------
@@ -685,8 +715,6 @@ void FixRVE::compute_constraint()
 {
   if (f_variable || f_stale) evaluate_F();
   fprev = fbar;
-  std::fill(acc.begin(), acc.end(), 0.0);
-  std::fill(mx.begin(), mx.end(), 0.0);
   apply_constraint();
   reduced = 0;
 }
@@ -699,6 +727,9 @@ void FixRVE::reduce_outputs()
 {
   if (reduced) return;
 
+  std::fill(acc.begin(), acc.end(), 0.0);
+  std::fill(mx.begin(), mx.end(), 0.0);
+  tally_outputs();
   if (inertia_flag) {
     double **f = atom->f;
     const int *mask = atom->mask;
@@ -715,9 +746,6 @@ void FixRVE::reduce_outputs()
   }
   MPI_Allreduce(acc.data(), acc_all.data(), NACC * nrve, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(mx.data(), mx_all.data(), NMAX * nrve, MPI_DOUBLE, MPI_MAX, world);
-  if (inertia_flag)
-    for (int k = 0; k < nrve; k++)
-      for (int c = 0; c < 9; c++) acc[NACC * k + AINERTIA + c] = 0.0;
 
   for (int k = 0; k < nrve; k++) {
     const double *s = &acc_all[NACC * k];

@@ -39,9 +39,11 @@ class FixRVE : public Fix {
   int setmask() override;
   void init() override;
   void setup_pre_exchange() override;
+  void setup_pre_neighbor() override;
+  void pre_neighbor() override;
+  void min_pre_neighbor() override;
   void setup(int) override;
   void min_setup(int) override;
-  void post_integrate() override;
   void post_force(int) override;
   void min_post_force(int) override;
   double compute_scalar() override;
@@ -107,9 +109,14 @@ class FixRVE : public Fix {
   std::vector<double> out;             // nrve x NOUT outputs
   int reduced;                         // 1 once outputs of this step are reduced
 
+  // local indices of the owned frame atoms, rebuilt whenever atoms are exchanged
+  // or sorted (pre_neighbor), so the per-step loops skip the bulk atoms
+  std::vector<int> frame_local;
+
   // frame atoms of all RVEs, indexed like frame.atoms, the same on every rank
   int nframe;                                // M
   std::vector<double> xframe, qframe;        // current unwrapped positions M x 3, orientations M x 4
+  std::vector<double> gather_buf;            // this rank's share before the reduction
   std::vector<double> Xframe, mframe, rframe;    // reference positions, masses, radii
   std::vector<double> aframe, tframe;        // constraint forces and torques to apply, M x 3
   std::vector<double> centroid_k;            // centroid spring stiffness per RVE
@@ -132,24 +139,34 @@ class FixRVE : public Fix {
   virtual const char *extra_keywords() const { return ""; }
   // parse a style-specific keyword at arg[iarg]; return the number of words used, 0 if unknown
   virtual int parse_keyword(int iarg, int narg, char **arg);
-  // add constraint forces (and torques) on owned atoms, tallying through the helpers below
+  // add constraint forces (and torques) on owned atoms; every step, so nothing else
   virtual void apply_constraint() = 0;
+  // per-RVE support sums, penalty energy and maxima of the current configuration
+  // (acc, mx; each rank its share), through the tally helpers below. Called only
+  // when an output is requested, so steps without output do not pay for them.
+  virtual void tally_outputs() = 0;
   // volume |v| of RVE k in the current configuration
   virtual double current_volume(int k);
   // the stiffest penalty modes, after gather_reference(); called in init()
   virtual void penalty_modes(std::vector<Mode> &modes) = 0;
 
-  // helpers for apply_constraint()
+  // helpers for apply_constraint() and tally_outputs()
+  // post_force of a run step: the frame orientations have not yet been turned
+  // by this step's omega; apply_constraint() turns each one (advance_orientation)
+  // in the same pass that reads it, so the atom's data are loaded once
+  int orientations_pending;
+  void advance_orientation(int i);
   void unwrapped(int i, double *xu) const;    // unwrapped position of local atom i
   void target_position(int i, double *xt) const;    // O + F (X - O) of local atom i
   void tally_support(int k, const double *a, const double *xu);
   void tally_energy(int k, double e) { acc[NACC * k + AENERGY] += e; }
-  // energy computed identically on every rank from gathered data: count it once
-  void tally_energy_once(int k, double e);
   void tally_max(int k, int which, double v);
   void gather_current(bool orientations);    // xframe (and qframe) from the owned frame atoms
+  void centroid_offsets(std::vector<double> &d) const;    // x_c - O - F (X_c - O) per RVE
   void add_centroid_forces();                // spring holding each RVE's frame centroid at F X_c
-  void apply_frame_forces(bool torques);     // add aframe (tframe) to owned atoms, tally support
+  void tally_centroid_energy();              // its energy
+  void apply_frame_forces(bool torques);     // add aframe (tframe) to the owned atoms
+  void tally_frame_support();                // sum aframe (x) (xframe - O) over all frame atoms
   static double inertia(double m, double r) { return 0.4 * m * r * r; }    // solid sphere
 
   const char *style_name() const { return style; }

@@ -48,42 +48,63 @@ int FixRVELinear::parse_keyword(int iarg, int narg, char **arg)
 
 /* ----------------------------------------------------------------------
    a_q = -eps_f (x_q - O - F (X_q - O)); torque from eps_c (1 - cos theta)
-   of the frame orientation relative to identity or to the rotation of F
+   of the frame orientation relative to identity or to the rotation of F.
+   apply_constraint() adds them, tally_outputs() recomputes them for the
+   outputs from the same (unchanged) positions and orientations.
 ------------------------------------------------------------------------- */
 
 void FixRVELinear::apply_constraint()
 {
   double **f = atom->f;
   double **torque = atom->torque;
-  const int *mask = atom->mask;
-  const double identity[4] = {1.0, 0.0, 0.0, 0.0};
-
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
-    const int k = (int) state[i][RVE] - 1;
-    double xu[3], xt[3], a[3];
-    unwrapped(i, xu);
-    target_position(i, xt);
-    double r2 = 0.0;
-    for (int c = 0; c < 3; c++) {
-      const double r = xu[c] - xt[c];
-      a[c] = -eps_f * r;
-      f[i][c] += a[c];
-      r2 += r * r;
-    }
-    tally_support(k, a, xu);
-    tally_energy(k, 0.5 * eps_f * r2);
-    tally_max(k, MRESID2, r2);
-
-    if (!rotation_flag) continue;
-    const double *qt = (rotate == ROT_MACRO) ? &fbar_qrot[4 * k] : identity;
-    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, sin2_half;
-    quat_mul_conj(&state[i][QW], qt, qrel);
-    tally_energy(k, rotation_penalty(qrel, eps_c, tq, sin2_half));
-    if (dim == 2) tq[0] = tq[1] = 0.0;
-    for (int c = 0; c < 3; c++) torque[i][c] += tq[c];
-    tally_max(k, MROT2, sin2_half);
+  for (int i : frame_local) {
+    if (orientations_pending) advance_orientation(i);
+    double a[3], tq[3], r2, s2;
+    penalty_of(i, a, tq, r2, s2);
+    for (int c = 0; c < 3; c++) f[i][c] += a[c];
+    if (rotation_flag)
+      for (int c = (dim == 2 ? 2 : 0); c < 3; c++) torque[i][c] += tq[c];
   }
+}
+
+void FixRVELinear::tally_outputs()
+{
+  // all local atoms, not frame_local: outputs may be asked between runs
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    const int k = (int) state[i][RVE] - 1;
+    double a[3], tq[3], r2, s2, xu[3];
+    const double erot = penalty_of(i, a, tq, r2, s2);
+    unwrapped(i, xu);
+    tally_support(k, a, xu);
+    tally_energy(k, 0.5 * eps_f * r2 + erot);
+    tally_max(k, MRESID2, r2);
+    if (rotation_flag) tally_max(k, MROT2, s2);
+  }
+}
+
+// support force a, torque tq, squared residual r2, sin^2(theta/2) s2 of local
+// frame atom i; returns the rotational penalty energy
+double FixRVELinear::penalty_of(int i, double *a, double *tq, double &r2, double &s2) const
+{
+  const int k = (int) state[i][RVE] - 1;
+  double xu[3], xt[3];
+  unwrapped(i, xu);
+  target_position(i, xt);
+  r2 = 0.0;
+  for (int c = 0; c < 3; c++) {
+    const double r = xu[c] - xt[c];
+    a[c] = -eps_f * r;
+    r2 += r * r;
+  }
+  tq[0] = tq[1] = tq[2] = 0.0;
+  s2 = 0.0;
+  if (!rotation_flag) return 0.0;
+  static const double identity[4] = {1.0, 0.0, 0.0, 0.0};
+  const double *qt = (rotate == ROT_MACRO) ? &fbar_qrot[4 * k] : identity;
+  double qrel[4];
+  quat_mul_conj(&state[i][QW], qt, qrel);
+  return rotation_penalty(qrel, eps_c, tq, s2);
 }
 
 /* ----------------------------------------------------------------------

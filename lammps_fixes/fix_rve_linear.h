@@ -28,6 +28,8 @@ class FixRVELinear : public FixRVE {
   int parse_keyword(int, int, char **) override;
   const char *extra_keywords() const override { return ", rotate"; }
   void apply_constraint() override;
+  void tally_outputs() override;
+  double penalty_of(int i, double *a, double *tq, double &r2, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;
 };
 

@@ -36,6 +36,7 @@ FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
     const int m = frame.index.at(l.minus), p = frame.index.at(l.plus);
     link_minus.push_back(m);
     link_plus.push_back(p);
+    link_rve.push_back(frame.atoms[m].rve);
     linked[m] = linked[p] = 1;
     nlinks[frame.atoms[m].rve]++;
   }
@@ -49,6 +50,19 @@ FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
   if (unlinked && comm->me == 0)
     error->warning(FLERR, "Fix {} (rve/periodic): {} frame atoms of frame file {} are in no link "
                    "and so not constrained", id, unlinked, frame.file);
+}
+
+/* ----------------------------------------------------------------------
+   the reference lattice vectors follow the reference positions
+------------------------------------------------------------------------- */
+
+void FixRVEPeriodic::init()
+{
+  FixRVE::init();
+  link_dX.resize(3 * link_minus.size());
+  for (size_t l = 0; l < link_minus.size(); l++)
+    for (int c = 0; c < 3; c++)
+      link_dX[3 * l + c] = Xframe[3 * link_plus[l] + c] - Xframe[3 * link_minus[l] + c];
 }
 
 /* ----------------------------------------------------------------------
@@ -79,39 +93,61 @@ void FixRVEPeriodic::apply_constraint()
   gather_current(rotation_flag);
   std::fill(aframe.begin(), aframe.end(), 0.0);
   std::fill(tframe.begin(), tframe.end(), 0.0);
-
   const int nlink = (int) link_minus.size();
   for (int l = 0; l < nlink; l++) {
     const int m = link_minus[l], p = link_plus[l];
-    const int k = frame.atoms[m].rve;
-    double dX[3], fdX[3], r[3];
-    for (int c = 0; c < 3; c++) dX[c] = Xframe[3 * p + c] - Xframe[3 * m + c];
-    matvec3(&fbar[9 * k], dX, fdX);
-    double r2 = 0.0;
-    for (int c = 0; c < 3; c++) {
-      r[c] = xframe[3 * p + c] - xframe[3 * m + c] - fdX[c];
-      if (dim == 2 && c == 2) r[c] = 0.0;
-      aframe[3 * p + c] -= eps_f * r[c];
-      aframe[3 * m + c] += eps_f * r[c];
-      r2 += r[c] * r[c];
-    }
-    tally_energy_once(k, 0.5 * eps_f * r2);
-    tally_max(k, MRESID2, r2);
-
-    if (!rotation_flag) continue;
-    double qrel[4], tq[3] = {0.0, 0.0, 0.0}, sin2_half;
-    quat_mul_conj(&qframe[4 * p], &qframe[4 * m], qrel);
-    tally_energy_once(k, rotation_penalty(qrel, eps_c, tq, sin2_half));
-    // tq is along the rotation axis of qrel, which the rotation leaves
+    double r[3], tq[3], s2;
+    link_penalty(l, r, tq, s2);
+    // tq lies along the rotation axis of qrel, which the rotation leaves
     // unchanged, so the torque on - is exactly -tq
     for (int c = 0; c < 3; c++) {
+      aframe[3 * p + c] -= eps_f * r[c];
+      aframe[3 * m + c] += eps_f * r[c];
       tframe[3 * p + c] += tq[c];
       tframe[3 * m + c] -= tq[c];
     }
-    tally_max(k, MROT2, sin2_half);
   }
   add_centroid_forces();
   apply_frame_forces(rotation_flag);
+}
+
+/* ----------------------------------------------------------------------
+   the outputs come from the gathered frame of this step, the same on all
+   ranks, so rank 0 alone tallies them
+------------------------------------------------------------------------- */
+
+void FixRVEPeriodic::tally_outputs()
+{
+  if (comm->me != 0) return;
+  const int nlink = (int) link_minus.size();
+  for (int l = 0; l < nlink; l++) {
+    const int k = link_rve[l];
+    double r[3], tq[3], s2;
+    const double erot = link_penalty(l, r, tq, s2);
+    const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    tally_energy(k, 0.5 * eps_f * r2 + erot);
+    tally_max(k, MRESID2, r2);
+    if (rotation_flag) tally_max(k, MROT2, s2);
+  }
+  tally_centroid_energy();
+  tally_frame_support();
+}
+
+// residual r, torque tq on the + atom and sin^2(theta/2) s2 of link l;
+// returns its rotational penalty energy
+double FixRVEPeriodic::link_penalty(int l, double *r, double *tq, double &s2) const
+{
+  const int m = link_minus[l], p = link_plus[l];
+  double fdX[3];
+  matvec3(&fbar[9 * link_rve[l]], &link_dX[3 * l], fdX);
+  for (int c = 0; c < 3; c++) r[c] = xframe[3 * p + c] - xframe[3 * m + c] - fdX[c];
+  if (dim == 2) r[2] = 0.0;
+  tq[0] = tq[1] = tq[2] = 0.0;
+  s2 = 0.0;
+  if (!rotation_flag) return 0.0;
+  double qrel[4];
+  quat_mul_conj(&qframe[4 * p], &qframe[4 * m], qrel);
+  return rotation_penalty(qrel, eps_c, tq, s2);
 }
 
 /* ----------------------------------------------------------------------

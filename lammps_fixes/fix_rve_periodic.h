@@ -21,16 +21,21 @@ namespace LAMMPS_NS {
 class FixRVEPeriodic : public FixRVE {
  public:
   FixRVEPeriodic(class LAMMPS *, int, char **);
+  void init() override;
 
  protected:
   enum { ROT_UNSET = -1, ROT_PERIODIC, ROT_FREE };
   int rotate;                        // relative rotation of linked atoms penalised or free
   std::vector<int> link_minus;       // frame index of the - atom of each link
   std::vector<int> link_plus;        // frame index of the + atom
+  std::vector<int> link_rve;         // RVE of each link
+  std::vector<double> link_dX;       // reference lattice vector X+ - X- of each link, set in init()
 
   int parse_keyword(int, int, char **) override;
   const char *extra_keywords() const override { return ", rotate"; }
   void apply_constraint() override;
+  void tally_outputs() override;
+  double link_penalty(int l, double *r, double *tq, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;
 };
 

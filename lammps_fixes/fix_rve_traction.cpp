@@ -47,6 +47,7 @@ FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, 
   volume_now.assign(nrve, 0.0);
   for (int k = 0; k < nrve; k++) volume_now[k] = frame.rves[k].volume;
   volume_stale = 0;
+  gmat.assign(9 * nrve, 0.0);
 }
 
 double FixRVETraction::current_volume(int k)
@@ -93,34 +94,42 @@ void FixRVETraction::init()
 void FixRVETraction::apply_constraint()
 {
   gather_current(false);
-  std::vector<double> g(9 * nrve, 0.0);
+  gmat.assign(9 * nrve, 0.0);
   for (int q = 0; q < nframe; q++) {
     const int k = frame.atoms[q].rve;
     const double *o = frame.rves[k].origin;
     const double *a = frame.atoms[q].area;
     for (int r = 0; r < 3; r++)
-      for (int c = 0; c < 3; c++) g[9 * k + 3 * r + c] += (xframe[3 * q + r] - o[r]) * a[c];
+      for (int c = 0; c < 3; c++) gmat[9 * k + 3 * r + c] += (xframe[3 * q + r] - o[r]) * a[c];
   }
-  for (int k = 0; k < nrve; k++) {
-    double *gk = &g[9 * k];
-    double g2 = 0.0;
+  for (int k = 0; k < nrve; k++)
     for (int j = 0; j < 9; j++) {
-      gk[j] -= frame.rves[k].volume * fbar[9 * k + j];
-      if (dim == 2 && (j == 2 || j == 5 || j >= 6)) gk[j] = 0.0;
-      g2 += gk[j] * gk[j];
+      gmat[9 * k + j] -= frame.rves[k].volume * fbar[9 * k + j];
+      if (dim == 2 && (j == 2 || j == 5 || j >= 6)) gmat[9 * k + j] = 0.0;
     }
-    tally_energy_once(k, 0.5 * eps_f * g2);
-    tally_max(k, MRESID2, g2 / (frame.rves[k].volume * frame.rves[k].volume));
-  }
   for (int q = 0; q < nframe; q++) {
-    const int k = frame.atoms[q].rve;
     double ga[3];
-    matvec3(&g[9 * k], frame.atoms[q].area, ga);
+    matvec3(&gmat[9 * frame.atoms[q].rve], frame.atoms[q].area, ga);
     for (int c = 0; c < 3; c++) aframe[3 * q + c] = -eps_f * ga[c];
   }
   volume_stale = 1;    // computed from xframe when an output asks for it
   add_centroid_forces();
   apply_frame_forces(false);
+}
+
+// from the gathered frame of this step, the same on all ranks: rank 0 tallies
+void FixRVETraction::tally_outputs()
+{
+  if (comm->me != 0) return;
+  for (int k = 0; k < nrve; k++) {
+    double g2 = 0.0;
+    for (int j = 0; j < 9; j++) g2 += gmat[9 * k + j] * gmat[9 * k + j];
+    const double v = frame.rves[k].volume;
+    tally_energy(k, 0.5 * eps_f * g2);
+    tally_max(k, MRESID2, g2 / (v * v));
+  }
+  tally_centroid_energy();
+  tally_frame_support();
 }
 
 /* ----------------------------------------------------------------------

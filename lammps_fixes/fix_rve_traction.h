@@ -27,8 +27,10 @@ class FixRVETraction : public FixRVE {
   std::vector<std::vector<int>> facet_vertices;    // per facet the frame indices of its vertices
   std::vector<double> volume_now;                  // volume enclosed by the frame surface per RVE
   int volume_stale;                                // 1 if volume_now is older than xframe
+  std::vector<double> gmat;                        // G of this step per RVE, nrve x 9
 
   void apply_constraint() override;
+  void tally_outputs() override;
   void penalty_modes(std::vector<Mode> &modes) override;
   double current_volume(int k) override;
   void enclosed_volumes(const std::vector<double> &x, std::vector<double> &vol) const;

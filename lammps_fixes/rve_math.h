@@ -146,7 +146,7 @@ inline void quat_mul_conj(const double *a, const double *b, double *c)
 }
 
 // q <- exp(dt omega / 2) q: exact rotation by a spatial angular velocity held
-// constant over the step; renormalised so round-off does not accumulate.
+// constant over the step; renormalised once round-off has drifted |q|^2 by 1e-13.
 // Small half-angles h (the usual case) use the series of cos h and sin(h)/h,
 // exact to round-off for h < 1e-3 (first neglected term h^6/720).
 inline void quat_advance(double *q, const double *omega, double dt)
@@ -166,7 +166,8 @@ inline void quat_advance(double *q, const double *omega, double dt)
   const double dq[4] = {c, s * omega[0], s * omega[1], s * omega[2]};
   double out[4];
   quat_mul(dq, q, out);
-  const double n = 1.0 / std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+  const double n2 = out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3];
+  const double n = std::fabs(n2 - 1.0) > 1.0e-13 ? 1.0 / std::sqrt(n2) : 1.0;
   for (int i = 0; i < 4; i++) q[i] = out[i] * n;
 }
 
