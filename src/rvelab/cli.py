@@ -3,6 +3,7 @@
 import argparse
 import importlib.metadata as md
 import sys
+from pathlib import Path
 
 import rvelab
 
@@ -146,6 +147,33 @@ def add_build_parser(sub):
     kinds.add_parser("setups", help="list the thesis-like setups").set_defaults(func=cmd_build_setups)
 
 
+def cmd_run(args):
+    from rvelab.driver import Interrupted, run_scene
+    from rvelab.scene import load_scene
+
+    scene = load_scene(args.scene)
+    out = args.out or f"results/{scene.name}.h5"
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    try:
+        run_scene(scene, out, resume=args.resume, progress=lambda line: print(line, flush=True))
+    except Interrupted as err:
+        print(err, file=sys.stderr)
+        return 130
+    if not args.no_plot:
+        from rvelab.plot import plot_result
+
+        print(f"plot: {plot_result(out)}")
+    print(f"results: {out}")
+    return 0
+
+
+def cmd_plot(args):
+    from rvelab.plot import plot_result
+
+    print(plot_result(args.result, args.out))
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -155,8 +183,22 @@ def main(argv=None):
     demo.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
     demo.set_defaults(func=cmd_demo)
     add_build_parser(sub)
+    run = sub.add_parser("run", help="run a scene (TOML) into an HDF5 result file")
+    run.add_argument("scene", help="scene file, e.g. inputs/scenes/granular-3d.toml")
+    run.add_argument("--out", help="HDF5 result file (default results/<scene name>.h5)")
+    run.add_argument("--resume", action="store_true", help="continue from the last completed load step")
+    run.add_argument("--no-plot", action="store_true", help="skip the PNG overview")
+    run.set_defaults(func=cmd_run)
+    plot = sub.add_parser("plot", help="plot a result file")
+    plot.add_argument("result", help="HDF5 result file of 'rvelab run'")
+    plot.add_argument("--out", help="PNG file (default: next to the result)")
+    plot.set_defaults(func=cmd_plot)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except rvelab.SetupError as err:
+        print(f"rvelab: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -31,3 +31,62 @@ def plot_stress_path(result, png=None):
     fig.savefig(png, dpi=120)
     plt.close(fig)
     return png
+
+
+def plot_result(result, png=None):
+    """Overview of a scene's result: D/P/S stress paths overlaid, relaxation steps, E_kin decay.
+
+    The x axis is the load step; the stress components shown are the normal
+    stress 11 and the shear component the load path drives (largest off-diagonal
+    of F). Granular runs add the relaxation steps per load step and the kinetic
+    energy decay of each group's last load step (thesis figs 35, 37, 49, 51).
+    """
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    png = Path(png or Path(result).with_suffix(".png"))
+    with h5py.File(result, "r") as h5:
+        groups = [g for g in json.loads(h5.attrs.get("constraints", "[]")) if g in h5]
+        unit = h5.attrs.get("stress_unit", "")
+        fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+        off = None
+        for g in groups:
+            f = h5[g]["F"][:]
+            if off is None:
+                d = np.abs(f - np.eye(3))
+                d[:, [0, 1, 2], [0, 1, 2]] = 0
+                off = np.unravel_index(np.argmax(d.max(axis=0)), (3, 3))
+            s = h5[g]["sigma"][:]
+            step = np.arange(len(s))
+            err = h5[g]["sigma_err"][:] if "sigma_err" in h5[g] else None
+            for ax, (i, j) in zip(axes[0], [(0, 0), off]):
+                e = None if err is None else err[:, i, j]
+                ax.errorbar(step, s[:, i, j], yerr=e, marker="o", ms=3, label=g)
+                ax.set_ylabel(f"$\\sigma_{{{i + 1}{j + 1}}}$ [{unit}]")
+            if "relax_steps" in h5[g]:
+                axes[1, 0].plot(step, h5[g]["relax_steps"][:], "-o", ms=3, label=g)
+            hist = sorted(h5[g]["relaxation"]) if "relaxation" in h5[g] else []
+            if hist:
+                h = h5[g]["relaxation"][hist[-1]][:]
+                if len(h) and np.any(h[:, 1] > 0):
+                    axes[1, 1].semilogy(h[:, 0], np.maximum(h[:, 1] / h[:, 1].max(), 1e-16), label=g)
+        for ax in axes[0]:
+            ax.set_xlabel("load step")
+            ax.axhline(0, color="0.7", lw=0.8)
+            ax.legend()
+        axes[1, 0].set_xlabel("load step")
+        axes[1, 0].set_ylabel("relaxation steps")
+        axes[1, 1].set_xlabel("relaxation step (last load step)")
+        axes[1, 1].set_ylabel("$E_{kin}/E_{kin,max}$")
+        for ax in axes[1]:
+            if ax.lines:
+                ax.legend()
+        fig.suptitle(str(h5.attrs.get("scene_name", Path(result).stem)))
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png

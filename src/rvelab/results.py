@@ -19,18 +19,34 @@ class ResultFile:
     Parameters
     ----------
     path : str
-        File to create (overwritten).
+        File to create (overwritten), or to continue with ``resume=True``.
     attrs : dict
         Run-level metadata (units, scene, versions) stored as file attributes;
-        non-scalar values are stored as JSON text.
+        non-scalar values are stored as JSON text. Not rewritten on resume.
+    resume : bool
+        Open an existing file and append to it.
     """
 
-    def __init__(self, path, attrs=None):
+    def __init__(self, path, attrs=None, resume=False):
         self.path = str(path)
-        self._h5 = h5py.File(self.path, "w")
+        self._h5 = h5py.File(self.path, "a" if resume else "w")
+        if resume:
+            return
         self._h5.attrs["rvelab_version"] = rvelab.__version__
         for key, value in (attrs or {}).items():
             self._h5.attrs[key] = value if isinstance(value, (str, int, float)) else json.dumps(value)
+
+    def rows(self, group):
+        """Number of completed steps recorded in ``group`` (0 if it does not exist)."""
+        if group not in self._h5 or "F" not in self._h5[group]:
+            return 0
+        return self._h5[group]["F"].shape[0]
+
+    def put(self, name, array):
+        """Store one whole array (e.g. a relaxation history) under ``name``, replacing it."""
+        if name in self._h5:
+            del self._h5[name]
+        self._h5.create_dataset(name, data=np.asarray(array, dtype=float))
 
     def append(self, group, record):
         """Append one step: ``record`` maps dataset names to scalars or arrays."""

@@ -256,3 +256,39 @@ def _segments_cross(p, seg):
         if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
             return True
     return False
+
+
+def rereferenced(frame, positions):
+    """The frame with area vectors and volumes recomputed for new reference positions.
+
+    For a reference configuration that is not the built one (for example a
+    crystal cluster relaxed free before the frame is applied): the facets are
+    kept, the area vectors and each RVE's |V| follow ``positions`` so that
+    sum_q X_q (x) A_q = |V| 1 holds there exactly.
+
+    Parameters
+    ----------
+    frame : rvelab.frame.Frame
+        With facets (and area vectors if the traction constraint is to use it).
+    positions : (N, 3) float array
+        Positions of atoms 1..N (row ``tag - 1``).
+    """
+    import copy
+
+    x = np.asarray(positions, dtype=float)
+    out = copy.deepcopy(frame)
+    if not len(frame.facets):
+        return out
+    index = {int(t): q for q, t in enumerate(frame.tags)}
+    area = np.zeros((len(frame.tags), 3))
+    for k, rve in enumerate(out.rves):
+        sel = np.asarray(frame.facet_rve) == k
+        tags = np.unique(frame.facets[sel])
+        local = np.searchsorted(tags, frame.facets[sel])
+        pts = x[tags - 1]
+        a = area_vectors(pts, local)
+        for t, ak in zip(tags, a):
+            area[index[int(t)]] = ak
+        rve.volume = float(enclosed_volume(pts - np.asarray(rve.origin), local, frame.dimension))
+    out.area = area
+    return out

@@ -1,0 +1,67 @@
+"""LAMMPS commands for the interactions of a scene: granular contacts or an atomic potential.
+
+Contacts (``[contact]``) map onto ``pair_style granular``:
+
+* ``hertz`` (3D): ``hertz/material E damping nu`` with ``youngs_modulus`` E and
+  ``poisson`` nu, Mindlin tangential stiffness from them (``mindlin NULL``),
+  ``damping tsuji`` (a coefficient of restitution-like ``normal_damping``);
+* ``hooke`` (2D): ``hooke k_n eta_n`` with ``normal_stiffness`` k_n, tangential
+  ``linear_history k_t x_gamma,t mu`` with ``tangential_stiffness`` k_t;
+* Coulomb friction mu = tan(``friction_angle``) in both.
+
+The thesis (Box 5, Box 8) gives c_p = c_t = 1.4e7 and a friction angle of 25
+degrees (mu = 0.466) with no hardening; its contact damping (alpha_c = 0.01) is
+a viscous term proportional to the stiffness, for which the damping
+coefficients stand.
+"""
+
+import math
+from pathlib import Path
+
+from rvelab.errors import SetupError
+
+
+def contact_commands(contact, scene_path="<scene>"):
+    """``pair_style``/``pair_coeff`` lines for a ``[contact]`` section."""
+    mu = math.tan(math.radians(contact["friction_angle"]))
+    damp = float(contact["normal_damping"])
+    if contact["model"] == "hertz":
+        e, nu = contact["youngs_modulus"], contact["poisson"]
+        if not (e > 0 and 0 <= nu < 0.5):
+            raise SetupError(f"scene {scene_path}: [contact] hertz needs youngs_modulus > 0 and "
+                             f"0 <= poisson < 0.5, got {e} and {nu}")
+        coeff = (f"hertz/material {float(e)!r} {damp!r} {float(nu)!r} tangential mindlin NULL "
+                 f"{float(contact['tangential_damping'])!r} {mu!r} damping tsuji")
+    else:
+        kn, kt = contact["normal_stiffness"], contact["tangential_stiffness"]
+        if not (kn > 0 and kt > 0):
+            raise SetupError(f"scene {scene_path}: [contact] hooke needs normal_stiffness and "
+                             f"tangential_stiffness > 0, got {kn} and {kt}")
+        coeff = (f"hooke {float(kn)!r} {damp!r} tangential linear_history {float(kt)!r} "
+                 f"{float(contact['tangential_damping'])!r} {mu!r}")
+    return ["pair_style granular", f"pair_coeff * * {coeff}", "comm_modify vel yes"]
+
+
+def potential_commands(potential, scene_path="<scene>"):
+    """``pair_style``/``pair_coeff`` lines for a ``[potential]`` section."""
+    style = potential["style"]
+    if style == "eam/alloy":
+        from rvelab.engine import potentials_dir
+
+        path = Path(potential["file"])
+        if not path.is_absolute() and not path.exists():
+            path = Path(potentials_dir()) / path
+        if not path.is_file():
+            raise SetupError(f"scene {scene_path}: [potential] file {potential['file']} not found "
+                             f"(looked in the working directory and {potentials_dir()})")
+        elements = " ".join(potential["elements"])
+        if not elements:
+            raise SetupError(f"scene {scene_path}: [potential] eam/alloy needs 'elements'")
+        return ["pair_style eam/alloy", f"pair_coeff * * {path} {elements}"]
+    coeffs = [float(c) for c in potential["coeffs"]]
+    need = {"morse": 3, "lj/cut": 2}[style]
+    if len(coeffs) != need or not potential["cutoff"] > 0:
+        raise SetupError(f"scene {scene_path}: [potential] {style} needs coeffs ({need} numbers) and a "
+                         f"cutoff > 0, got coeffs {potential['coeffs']} cutoff {potential['cutoff']}")
+    return [f"pair_style {style} {float(potential['cutoff'])!r}",
+            "pair_coeff 1 1 " + " ".join(repr(c) for c in coeffs)]

@@ -1,0 +1,83 @@
+"""Quasi-static relaxation of a granular RVE after a load increment.
+
+Damped MD in chunks until the kinetic energy (translational and rotational)
+has fallen to ``tol`` times its largest value in this load step,
+``E_kin / E_kin,max <= tol`` (thesis 5.10 and the text after it), or until
+``max_steps``. Two dampings, chosen per scene:
+
+* ``thesis``: mass-proportional global damping C = alpha_g M with the schedule
+  (4.54), alpha_g = alpha_g0 for n_r <= n_r0, then
+  alpha_g0 + (n_r - n_r0)^2 / alpha_bar. It is applied as ``fix langevin`` at
+  zero temperature (drag m v / damp with damp = 1/alpha_g, on rotations too),
+  re-set every chunk. The thesis integrates the damping implicitly (4.52),
+  stable for any alpha_g; LAMMPS's drag is explicit, and on the rotations
+  (``omega yes``) it diverged here from alpha_g dt of about 0.65 on, so alpha_g
+  is capped at ALPHA_DT_MAX / dt.
+A load step with nothing to relax (the kinetic energy stays at round-off
+level: E_kin,max below 1e-14 of the potential energy, or below 1e-24 per
+particle) ends at once.
+
+* ``cundall``: Cundall's local non-viscous damping (``fix damping/cundall``)
+  with the same coefficient on forces and torques.
+"""
+
+from dataclasses import dataclass, field
+
+from rvelab.engine import commands
+
+FIX = "rvelab_relax"
+ALPHA_DT_MAX = 0.25  # cap of alpha_g dt for the explicit drag (see above)
+
+
+def thesis_alpha(n, alpha_g0, n_r0, alpha_bar):
+    """The global damping schedule (4.54) at relaxation step n."""
+    return alpha_g0 if n <= n_r0 else alpha_g0 + (n - n_r0) ** 2 / alpha_bar
+
+
+@dataclass
+class RelaxResult:
+    steps: int
+    converged: bool
+    kinetic_energy: float
+    kinetic_energy_max: float
+    history: list = field(default_factory=list)  # (relaxation step, E_kin) after each chunk
+
+
+class QuasiStatic:
+    """Relaxation of one ``[relax]`` section on one LAMMPS instance."""
+
+    def __init__(self, relax, timestep, seed=1, where="relax"):
+        self.p, self.dt, self.seed, self.where = relax, timestep, seed, where
+
+    def setup(self, lmp):
+        """Integrator, kinetic-energy computes and (Cundall) damping."""
+        lines = ["fix rvelab_nve all nve/sphere",
+                 "compute rvelab_ke all ke", "compute rvelab_erot all erotate/sphere"]
+        if self.p["method"] == "cundall":
+            g = float(self.p["cundall"])
+            lines.append(f"fix {FIX} all damping/cundall {g!r} {g!r}")
+        commands(lmp, lines, where=self.where)
+
+    def kinetic_energy(self, lmp):
+        return lmp.extract_compute("rvelab_ke", 0, 0) + lmp.extract_compute("rvelab_erot", 0, 0)
+
+    def relax(self, lmp):
+        p = self.p
+        kmax, n, history = 0.0, 0, []
+        cap = ALPHA_DT_MAX / self.dt
+        while n < p["max_steps"]:
+            if p["method"] == "thesis":
+                alpha = min(cap, thesis_alpha(n, p["alpha_g0"], p["n_r0"], p["alpha_bar"]))
+                commands(lmp, f"fix {FIX} all langevin 0.0 0.0 {1.0 / alpha!r} {self.seed} omega yes",
+                         where=self.where)
+            commands(lmp, f"run {p['chunk']} post no", where=self.where)
+            n += p["chunk"]
+            ke = self.kinetic_energy(lmp)
+            kmax = max(kmax, ke)
+            history.append((n, ke))
+            # a configuration with nothing to relax moves at round-off level: compare
+            # with the potential energy (pair and penalty) instead of its own maximum
+            floor = max(1e-14 * abs(lmp.get_thermo("pe")), 1e-24) * lmp.get_natoms()
+            if ke <= p["tol"] * kmax or kmax <= floor:
+                return RelaxResult(n, True, ke, kmax, history)
+        return RelaxResult(n, False, ke, kmax, history)

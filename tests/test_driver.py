@@ -1,0 +1,69 @@
+"""Scenes run end to end: HDF5 schema, quasi-static convergence, bounds D >= P >= S."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from rvelab.driver import run_scene
+from rvelab.loadpath import build_path
+from rvelab.scene import load_scene
+
+SCENES = "inputs/scenes"
+SCHEMA = {"F": (3, 3), "sigma": (3, 3), "P": (3, 3), "volume": (), "kinetic_energy": (),
+          "potential_energy": (), "relax_steps": (), "wall_time": ()}
+
+
+def check_schema(h5, scene, extra=()):
+    assert h5.attrs["scene"] == scene.text
+    assert h5.attrs["units"] == scene["scene"]["units"]
+    assert h5.attrs["rvelab_version"] and h5.attrs["lammps_version"].startswith("2025.7.22")
+    assert json.loads(h5.attrs["constraints"]) == scene["constraints"]["run"]
+    n = None
+    for c in scene["constraints"]["run"]:
+        g = h5[c]
+        for name, shape in list(SCHEMA.items()) + [(e, ()) for e in extra]:
+            assert g[name].shape[1:] == shape, (c, name)
+            n = g[name].shape[0] if n is None else n
+            assert g[name].shape[0] == n
+    return n
+
+
+def ordered(s, path):
+    """D >= P >= S on |sigma_11| at every step and on the driven shear component once sheared."""
+    for k, f in enumerate(path):
+        if k == 0:
+            continue
+        sheared = np.abs(f - np.diag(np.diag(f))).max() > 0
+        comps = [(0, 0)] + ([tuple(np.argwhere(np.abs(f - np.diag(np.diag(f))) > 0)[0])] if sheared else [])
+        for i, j in comps:
+            d, p, t = (abs(s[c][k, i, j]) for c in "DPS")
+            assert d >= p >= t, (k, (i, j), d, p, t)
+
+
+@pytest.mark.parametrize("name,extra", [("granular-3d-quick", ("coordination",)),
+                                        ("granular-2d-quick", ("coordination",)),
+                                        ("cu-static-quick", ())])
+def test_scene_runs_end_to_end_with_schema_and_bounds(tmp_path, name, extra):
+    scene = load_scene(f"{SCENES}/{name}.toml")
+    out = run_scene(scene, tmp_path / f"{name}.h5", progress=lambda line: None)
+    dim = 2 if "2d" in name else 3
+    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], dim)])
+    with h5py.File(out) as h5:
+        n = check_schema(h5, scene, extra)
+        assert n == len(path)
+        s = {c: h5[c]["sigma"][:] for c in "DPS"}
+        for c in "DPS":
+            np.testing.assert_array_equal(h5[c]["F"][:], path)
+            assert np.abs(s[c][0]).max() < 1e-6 * np.abs(s[c]).max()  # F = 1 is stress-free
+            if scene.kind == "granular":
+                g = h5[c]
+                # every recorded step converged: E_kin / E_kin,max <= tol (or nothing moved)
+                conv = g["converged"][:] == 1.0
+                assert conv[1:].all(), c
+                ratio = g["kinetic_energy"][:] / np.maximum(g["kinetic_energy_max"][:], 1e-300)
+                assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:] < 1e-20))
+                assert len(g["relaxation"]) == n
+    ordered(s, path)
+    assert s["D"][-1][0, 0] < 0  # compression is negative

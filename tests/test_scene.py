@@ -1,0 +1,74 @@
+"""Scene files: strict schema, clear errors naming the file, the section and the key."""
+
+import pytest
+
+from rvelab.errors import SetupError
+from rvelab.scene import load_scene
+
+SCENES = "inputs/scenes"
+
+
+def write(tmp_path, text, name="bad.toml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def quick(**replace):
+    text = open(f"{SCENES}/granular-3d-quick.toml").read()
+    for old, new in replace.items():
+        assert old in text
+        text = text.replace(old, new)
+    return text
+
+
+def test_every_shipped_scene_is_valid():
+    import glob
+
+    paths = sorted(glob.glob(f"{SCENES}/*.toml"))
+    assert len(paths) >= 3
+    for path in paths:
+        scene = load_scene(path)
+        assert scene.kind in ("granular", "atomistic")
+
+
+def test_unknown_key_names_the_key_the_section_and_the_file(tmp_path):
+    path = write(tmp_path, quick(**{"tol = 1e-4": "tol = 1e-4\ntolerance = 3"}))
+    with pytest.raises(SetupError, match=r"scene .*bad.toml: unknown key 'tolerance' in \[relax\]; allowed: method"):
+        load_scene(path)
+
+
+def test_unknown_section_and_sections_of_the_other_kind(tmp_path):
+    with pytest.raises(SetupError, match=r"unknown section \[thermostat\]"):
+        load_scene(write(tmp_path, quick() + "\n[thermostat]\nx = 1\n"))
+    with pytest.raises(SetupError, match=r"section \[md\] does not apply to a granular scene"):
+        load_scene(write(tmp_path, quick() + "\n[md]\ntemperature = 300.0\n"))
+
+
+def test_wrong_type_and_value(tmp_path):
+    with pytest.raises(SetupError, match=r"\[relax\] tol must be an integer or a number, got 'small'"):
+        load_scene(write(tmp_path, quick(**{"tol = 1e-4": 'tol = "small"'})))
+    with pytest.raises(SetupError, match=r"\[constraints\] run must list distinct constraints among D, P, S"):
+        load_scene(write(tmp_path, quick(**{'run = ["D", "P", "S"]': 'run = ["D", "X"]'})))
+
+
+def test_periodic_constraint_on_a_circular_frame_is_refused(tmp_path):
+    text = quick(**{"packing_fraction = 0.60": 'packing_fraction = 0.60\nshape = "circle"'})
+    with pytest.raises(SetupError, match=r"P needs a periodic frame, but \[build\] shape is 'circle'"):
+        load_scene(write(tmp_path, text))
+
+
+def test_missing_potential_file_names_where_it_looked(tmp_path):
+    from rvelab.models import potential_commands
+
+    text = open(f"{SCENES}/cu-static-quick.toml").read().replace("Cu_mishin1.eam.alloy", "Cu_nope.eam.alloy")
+    scene = load_scene(write(tmp_path, text))
+    with pytest.raises(SetupError, match=r"\[potential\] file Cu_nope.eam.alloy not found \(looked in"):
+        potential_commands(scene["potential"], scene.path)
+
+
+def test_atomistic_scene_needs_md_or_static(tmp_path):
+    text = open(f"{SCENES}/cu-static-quick.toml").read().replace("[static]", "[output]").replace(
+        "ftol = 1e-8\nmax_iterations = 3000", "dump_every = 0")
+    with pytest.raises(SetupError, match=r"exactly one of \[md\] .* or \[static\]"):
+        load_scene(write(tmp_path, text))
