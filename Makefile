@@ -1,5 +1,5 @@
 # rvelab: set up a virtual environment with the LAMMPS wheel, build the plugin, run.
-#   make demo   - set up, then run the default scene (results/demo.h5 and results/demo.png)
+#   make demo   - set up, then run the default scene (results/default.h5 and results/default.png)
 #   make test   - set up, then run the test suite (what CI runs)
 PYTHON ?= python3
 VENV ?= .venv
@@ -21,7 +21,7 @@ $(VENV)/.installed: $(SOURCES)
 	touch $@
 
 demo: setup
-	$(BIN)/rvelab demo --out results/demo.h5
+	$(BIN)/rvelab run inputs/scenes/default.toml --out results/default.h5
 
 test: setup
 	$(BIN)/python -m pytest -q
