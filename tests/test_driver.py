@@ -65,5 +65,26 @@ def test_scene_runs_end_to_end_with_schema_and_bounds(tmp_path, name, extra):
                 ratio = g["kinetic_energy"][:] / np.maximum(g["kinetic_energy_max"][:], 1e-300)
                 assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:] < 1e-20))
                 assert len(g["relaxation"]) == n
+                # contact fabric: a unit-trace tensor; its rose counts every contact once
+                np.testing.assert_allclose(np.trace(g["fabric"][-1]), 1.0, rtol=1e-12)
+                assert g["rose"].shape == (n, 18) and g["rose"][-1].sum() > 0
     ordered(s, path)
     assert s["D"][-1][0, 0] < 0  # compression is negative
+
+
+def test_default_scene_first_load_steps_converge_and_keep_the_bounds(tmp_path):
+    """The README's scene: every compression step relaxes to E_kin/E_kin,max <= tol, D >= P >= S."""
+    scene = load_scene(f"{SCENES}/default.toml")
+    out = run_scene(scene, tmp_path / "default.h5", progress=lambda line: None)
+    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
+    first = scene["load"]["compression_steps"] + 1
+    with h5py.File(out) as h5:
+        check_schema(h5, scene, ("coordination",))
+        s = {c: h5[c]["sigma"][:first] for c in "DPS"}
+        for c in "DPS":
+            g = h5[c]
+            assert np.all(g["converged"][:first] == 1.0), c
+            ratio = g["kinetic_energy"][:first] / np.maximum(g["kinetic_energy_max"][:first], 1e-300)
+            assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:first] < 1e-20))
+    ordered(s, path[:first])
+    assert s["D"][-1][0, 0] < 2 * s["P"][-1][0, 0] < 0  # the gap is large for 300 spheres

@@ -224,7 +224,8 @@ def _instance(scene, c, data, frame, work, done):
         tail.append("fix rvelab_2d all enforce2d")
     if granular:
         tail += ["compute rvelab_contacts all contact/atom",
-                 "compute rvelab_z all reduce ave c_rvelab_contacts"]
+                 "compute rvelab_z all reduce ave c_rvelab_contacts",
+                 "compute rvelab_pairs all pair/local dx dy dz cutoff radius"]
     every = scene["output"]["dump_every"] if scene.has("output") else 0
     if every:
         cols = "id type radius x y z vx vy vz" if granular else "id type x y z vx vy vz"
@@ -252,6 +253,35 @@ def _dimension(frame):
     return Frame.read(frame).dimension
 
 
+ROSE_BINS = 18
+
+
+def _load_plane(scene):
+    """The plane of the rose diagram: the axes of the driven shear (1-2 by default)."""
+    i, j = (c - 1 for c in scene["load"]["shear_component"])
+    if scene["load"]["path"] == "triaxial_shear":
+        i, j = 0, 2
+    return i, j
+
+
+def contact_fabric(lmp, plane):
+    """Fabric tensor sum n (x) n / N_c of the contact normals, and their orientation
+    histogram in ``plane`` (ROSE_BINS bins over [0, pi): a contact has no sign).
+    Contacts are the pairs closer than the sum of their radii, on this rank."""
+    from lammps import LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+    n = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)
+    if not n:
+        return np.zeros((3, 3)), np.zeros(ROSE_BINS)
+    d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 3)
+    nrm = d / np.linalg.norm(d, axis=1, keepdims=True)
+    fabric = nrm.T @ nrm / len(nrm)
+    i, j = plane
+    angle = np.mod(np.arctan2(nrm[:, j], nrm[:, i]), np.pi)
+    rose, _ = np.histogram(angle, bins=ROSE_BINS, range=(0.0, np.pi))
+    return fabric, rose.astype(float)
+
+
 def _step_function(scene, lmp, c):
     """The relax-or-sample of one load step: k -> (record, relaxation history or None)."""
     nktv2p = lmp.extract_global("nktv2p")
@@ -266,15 +296,19 @@ def _step_function(scene, lmp, c):
         relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], where)
         relax.setup(lmp)
 
+        plane = _load_plane(scene)
+
         def granular_step(k):
             r = relax.relax(lmp)
             row = output_array(lmp, "C")[0]
             sigma, pk1 = stresses(row)
+            fabric, rose = contact_fabric(lmp, plane)
             return {"sigma": sigma, "P": pk1, "volume": row[18], "residual": row[19],
                     "penalty_energy": row[21], "kinetic_energy": r.kinetic_energy,
                     "kinetic_energy_max": r.kinetic_energy_max, "converged": float(r.converged),
                     "potential_energy": lmp.get_thermo("pe"),
                     "coordination": lmp.extract_compute("rvelab_z", 0, 0),
+                    "fabric": fabric, "rose": rose,
                     "relax_steps": r.steps}, np.array(r.history, dtype=float).reshape(-1, 2)
 
         return granular_step

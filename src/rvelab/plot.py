@@ -52,7 +52,11 @@ def plot_result(result, png=None):
     with h5py.File(result, "r") as h5:
         groups = [g for g in json.loads(h5.attrs.get("constraints", "[]")) if g in h5]
         unit = h5.attrs.get("stress_unit", "")
-        fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+        rose = any("rose" in h5[g] for g in groups)
+        fig = plt.figure(figsize=(15 if rose else 10, 7))
+        axes = np.array([[fig.add_subplot(2, 3 if rose else 2, c + 1 + r * (3 if rose else 2))
+                          for c in range(2)] for r in range(2)])
+        polar = fig.add_subplot(1, 3, 3, projection="polar") if rose else None
         off = None
         for g in groups:
             f = h5[g]["F"][:]
@@ -69,6 +73,12 @@ def plot_result(result, png=None):
                 ax.set_ylabel(f"$\\sigma_{{{i + 1}{j + 1}}}$ [{unit}]")
             if "relax_steps" in h5[g]:
                 axes[1, 0].plot(step, h5[g]["relax_steps"][:], "-o", ms=3, label=g)
+            if polar is not None and "rose" in h5[g]:
+                counts = h5[g]["rose"][-1]
+                edges = np.linspace(0, np.pi, len(counts) + 1)
+                mid = 0.5 * (edges[1:] + edges[:-1])
+                theta = np.concatenate([mid, mid + np.pi, mid[:1]])
+                polar.plot(theta, np.concatenate([counts, counts, counts[:1]]) / max(counts.sum(), 1), label=g)
             hist = sorted(h5[g]["relaxation"]) if "relaxation" in h5[g] else []
             if hist:
                 h = h5[g]["relaxation"][hist[-1]][:]
@@ -85,6 +95,9 @@ def plot_result(result, png=None):
         for ax in axes[1]:
             if ax.lines:
                 ax.legend()
+        if polar is not None:
+            polar.set_title("contact normals, last load step\n(in the plane of the shear)")
+            polar.legend(loc="lower right", fontsize="small")
         fig.suptitle(str(h5.attrs.get("scene_name", Path(result).stem)))
     fig.tight_layout()
     fig.savefig(png, dpi=110)
