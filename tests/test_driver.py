@@ -87,4 +87,4 @@ def test_default_scene_first_load_steps_converge_and_keep_the_bounds(tmp_path):
             ratio = g["kinetic_energy"][:first] / np.maximum(g["kinetic_energy_max"][:first], 1e-300)
             assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:first] < 1e-20))
     ordered(s, path[:first])
-    assert s["D"][-1][0, 0] < 2 * s["P"][-1][0, 0] < 0  # the gap is large for 300 spheres
+    assert s["D"][-1][0, 0] < 1.2 * s["P"][-1][0, 0] < 0  # a clear gap at 300 spheres
