@@ -864,20 +864,6 @@ void FixRVE::copy_outputs(double *dst)
    helpers for the derived constraints
 ------------------------------------------------------------------------- */
 
-void FixRVE::unwrapped(int i, double *xu) const
-{
-  domain->unmap(atom->x[i], atom->image[i], xu);
-}
-
-void FixRVE::target_position(int i, double *xt) const
-{
-  const int k = (int) state[i][RVE] - 1;
-  const double *o = frame.rves[k].origin;
-  const double d[3] = {state[i][SX] - o[0], state[i][SY] - o[1], state[i][SZ] - o[2]};
-  matvec3(&fbar[9 * k], d, xt);
-  for (int c = 0; c < 3; c++) xt[c] += o[c];
-}
-
 void FixRVE::tally_support(int k, const double *a, const double *xu)
 {
   const double *o = frame.rves[k].origin;

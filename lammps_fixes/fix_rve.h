@@ -18,8 +18,11 @@
 #ifndef RVELAB_FIX_RVE_H
 #define RVELAB_FIX_RVE_H
 
+#include "atom.h"
+#include "domain.h"
 #include "fix.h"
 #include "rve_frame.h"
+#include "rve_math.h"
 
 #include <string>
 #include <vector>
@@ -156,8 +159,28 @@ class FixRVE : public Fix {
   // in the same pass that reads it, so the atom's data are loaded once
   int orientations_pending;
   void advance_orientation(int i);
-  void unwrapped(int i, double *xu) const;    // unwrapped position of local atom i
-  void target_position(int i, double *xt) const;    // O + F (X - O) of local atom i
+  // unwrapped position of local atom i (inline: it runs for every frame atom every step)
+  void unwrapped(int i, double *xu) const
+  {
+    const double *x = atom->x[i];
+    const imageint im = atom->image[i];
+    if (domain->triclinic) {
+      domain->unmap(x, im, xu);
+      return;
+    }
+    xu[0] = x[0] + domain->xprd * (double) ((int) (im & IMGMASK) - IMGMAX);
+    xu[1] = x[1] + domain->yprd * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
+    xu[2] = x[2] + domain->zprd * (double) ((int) (im >> IMG2BITS) - IMGMAX);
+  }
+  // O + F (X - O) of local atom i
+  void target_position(int i, double *xt) const
+  {
+    const int k = (int) state[i][RVE] - 1;
+    const double *o = frame.rves[k].origin;
+    const double d[3] = {state[i][SX] - o[0], state[i][SY] - o[1], state[i][SZ] - o[2]};
+    RVEMath::matvec3(&fbar[9 * k], d, xt);
+    for (int c = 0; c < 3; c++) xt[c] += o[c];
+  }
   void tally_support(int k, const double *a, const double *xu);
   void tally_energy(int k, double e) { acc[NACC * k + AENERGY] += e; }
   void tally_max(int k, int which, double v);

@@ -100,10 +100,9 @@ double FixRVELinear::penalty_of(int i, double *a, double *tq, double &r2, double
   tq[0] = tq[1] = tq[2] = 0.0;
   s2 = 0.0;
   if (!rotation_flag) return 0.0;
-  static const double identity[4] = {1.0, 0.0, 0.0, 0.0};
-  const double *qt = (rotate == ROT_MACRO) ? &fbar_qrot[4 * k] : identity;
+  if (rotate == ROT_FIXED) return rotation_penalty(&state[i][QW], eps_c, tq, s2);    // target 1
   double qrel[4];
-  quat_mul_conj(&state[i][QW], qt, qrel);
+  quat_mul_conj(&state[i][QW], &fbar_qrot[4 * k], qrel);
   return rotation_penalty(qrel, eps_c, tq, s2);
 }
 
