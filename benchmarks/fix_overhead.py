@@ -2,9 +2,10 @@
 
 Scenes:
   cu        the 4631-atom fcc Cu cube (eam/alloy Cu_mishin1, 1202 frame atoms), NVE at 20 K
-  granular  a dense 3D packing of ~4000 Hertz-Mindlin spheres with Coulomb friction,
-            cut into a periodic RVE (rvelab.builders.granular), NVE from a small random
-            velocity field
+  granular  (and granular-loose, the packing before compression) a dense 3D packing of ~4000 Hertz-Mindlin spheres with Coulomb friction:
+            a periodic RVE (rvelab.builders.granular, packing fraction 0.60) compressed
+            by 3 % in every direction under P until it jams, then written out as the
+            reference (frame re-referenced); NVE from a small velocity field
 
 For each scene the runs without a fix and with rve/linear, rve/periodic and
 rve/traction are separate LAMMPS instances in one process, run in turn and
@@ -55,10 +56,10 @@ def cu_scene(work):
         timestep 0.001
     """
     # 5 eV/A^2 for D and P; S from its default (omega dt = 0.5)
-    return rve, setup, {"rve/linear": "penalty 5.0", "rve/periodic": "penalty 5.0", "rve/traction": ""}
+    return rve, setup, {"rve/linear": "penalty 5.0", "rve/periodic": "penalty 5.0", "rve/traction": ""}, "rve.frame"
 
 
-def granular_scene(work):
+def granular_scene(work, dense=True):
     from rvelab.builders.granular import granular_rve, periodic_packing
 
     if (work / "rve.data").exists():  # a packing left by an earlier run (--workdir)
@@ -69,16 +70,10 @@ def granular_scene(work):
     else:
         rve = granular_rve(periodic_packing(4000, (0.8, 1.2), 0.60, dimension=3, seed=7), density=1.0)
         rve.write(work)
+    if dense and not (work / "dense.data").exists():
+        densify(work)
     setup = f"""
-        units lj
-        atom_style sphere
-        atom_modify map array
-        boundary s s s
-        comm_modify vel yes
-        read_data {work / 'rve.data'}
-        pair_style granular
-        pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji
-        neighbor 0.2 bin
+        {GRANULAR_HEAD.format(data=work / ('dense.data' if dense else 'rve.data'))}
         variable vx atom 1e-3*sin(3.1*x+1.7*y)
         variable vy atom 1e-3*cos(2.3*y-1.1*z)
         variable vz atom 1e-3*sin(1.3*z+0.7*x)
@@ -86,17 +81,50 @@ def granular_scene(work):
         fix nve all nve/sphere
         timestep 1e-3
     """
-    return rve, setup, {s: "" for s in STYLES[1:]}
+    return rve, setup, {s: "" for s in STYLES[1:]}, "dense.frame" if dense else "rve.frame"
 
 
-def instance(work, setup, style, args):
+GRANULAR_HEAD = """
+        units lj
+        atom_style sphere
+        atom_modify map array
+        boundary s s s
+        comm_modify vel yes
+        read_data {data}
+        pair_style granular
+        pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji
+        neighbor 0.2 bin
+"""
+
+
+def densify(work):
+    """Jam the packing: 3 % compression under P, damped to rest; dense.data + rve.frame re-referenced."""
+    from rvelab.builders.surface import rereferenced
+    from rvelab.frame import Frame
+
+    lmp = rvelab.lammps_instance()
+    lmp.commands_string(GRANULAR_HEAD.format(data=work / "rve.data") + f"""
+        timestep 1e-3
+        fix P all rve/periodic frame {work / 'rve.frame'} F 0.97 0 0 0 0.97 0 0 0 0.97
+        fix nve all nve/sphere
+        fix damp all viscous 2.0
+        run 6000
+        write_data {work / 'dense.data'} nocoeff
+    """)
+    n = lmp.get_natoms()
+    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(3 * n,)).reshape(n, 3)
+    rereferenced(Frame.read(work / "rve.frame"), x).write(work / "dense.frame")
+    lmp.close()
+
+
+def instance(work, setup, style, args, frame):
     log = work / f"log_{style.replace('/', '_') if style else 'nofix'}.lammps"
     lmp = rvelab.lammps_instance(log=str(log))
     lmp.commands_string(setup)
     if style:
         # F = 1: the fix does all its work, and no remap changes the contacts the pair
         # style sees, so both runs do the same pair work
-        lmp.command(f"fix C all {style} frame {work / 'rve.frame'} {args}")
+        lmp.command(f"fix C all {style} frame {work / frame} {args}")
         lmp.command("fix_modify C energy yes")
         lmp.command("thermo_style custom step pe f_C[1]")
     lmp.command("thermo 100")
@@ -116,12 +144,12 @@ def timed_run(lmp, log, steps):
 
 
 def bench(name, scene, steps, repeats, workdir):
-    work = Path(workdir) / name if workdir else Path(tempfile.mkdtemp())
+    work = Path(workdir) / name.split("-")[0]  # granular and granular-loose share the packing
     work.mkdir(parents=True, exist_ok=True)
-    rve, setup, penalty = scene(work)
+    rve, setup, penalty, frame = scene(work)
     print(f"\n{name}: {rve.natoms} atoms, {len(rve.frame.tags)} frame atoms, "
           f"{len(rve.frame.links)} links, {steps} steps x {repeats} repeats")
-    runs = {s: instance(work, setup, s, penalty.get(s, "")) for s in STYLES}
+    runs = {s: instance(work, setup, s, penalty.get(s, ""), frame) for s in STYLES}
     results = {s: [] for s in STYLES}
     for _ in range(repeats):
         for s in STYLES:
@@ -144,14 +172,16 @@ def bench(name, scene, steps, repeats, workdir):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=["cu", "granular", "all"], default="all")
+    parser.add_argument("--scene", choices=["cu", "granular", "granular-loose", "all"], default="all")
     parser.add_argument("--steps", type=int, default=500)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--workdir", help="keep the RVEs here and reuse a granular packing found there")
     args = parser.parse_args()
-    scenes = {"cu": cu_scene, "granular": granular_scene}
+    scenes = {"cu": cu_scene, "granular": granular_scene,
+              "granular-loose": lambda work: granular_scene(work, dense=False)}
+    args.workdir = args.workdir or tempfile.mkdtemp()
     for name in (scenes if args.scene == "all" else [args.scene]):
-        bench(name, scenes[name], args.steps, args.repeats, args.workdir)
+        bench(name, scenes[name], args.steps, args.repeats, args.workdir or tempfile.mkdtemp())
 
 
 if __name__ == "__main__":
