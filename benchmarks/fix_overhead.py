@@ -23,17 +23,21 @@ not). Medians over the repeats.
                                                 [--workdir DIR]
 """
 
-import argparse
-import json
-import re
-import tempfile
-import time
-from pathlib import Path
-from types import SimpleNamespace
+import os
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy: no spinning BLAS threads
 
-import rvelab
+import argparse  # noqa: E402
+import json  # noqa: E402
+import re  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from types import SimpleNamespace  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import rvelab  # noqa: E402
 from rvelab.builders.crystal import fcc_cube
 from rvelab.demo import CU_LATTICE, CU_MASS
 

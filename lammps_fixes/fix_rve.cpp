@@ -37,7 +37,7 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
     eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
-    centroid_flag(-1), guard_warn(0), reduced(0), orientations_pending(0), nframe(0), f_variable(0), f_stale(1),
+    centroid_flag(-1), guard_warn(0), reduced(0), orientations_pending(0), step_dt(0.0), nframe(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
 }
@@ -626,6 +626,7 @@ void FixRVE::min_setup(int)
 void FixRVE::post_force(int)
 {
   orientations_pending = rotation_flag;
+  step_dt = update->dt;
   compute_constraint();
   orientations_pending = 0;
 }
@@ -635,18 +636,7 @@ void FixRVE::min_post_force(int)
   compute_constraint();
 }
 
-/* ----------------------------------------------------------------------
-   turn a frame orientation by the half-step omega of velocity Verlet. Done
-   in post_force rather than post_integrate: omega is the same there (it
-   changes again only in final_integrate).
-------------------------------------------------------------------------- */
 
-void FixRVE::advance_orientation(int i)
-{
-  const double *om = atom->omega[i];
-  const double w[3] = {dim == 2 ? 0.0 : om[0], dim == 2 ? 0.0 : om[1], om[2]};
-  quat_advance(&state[i][QW], w, update->dt);
-}
 
 /* ----------------------------------------------------------------------
    F of every RVE from constants and equal-style variables

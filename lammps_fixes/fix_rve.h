@@ -157,8 +157,16 @@ class FixRVE : public Fix {
   // post_force of a run step: the frame orientations have not yet been turned
   // by this step's omega; apply_constraint() turns each one (advance_orientation)
   // in the same pass that reads it, so the atom's data are loaded once
+  // Done in post_force rather than post_integrate: omega is the same there (it
+  // changes again only in final_integrate).
   int orientations_pending;
-  void advance_orientation(int i);
+  double step_dt;    // the timestep of this post_force
+  void advance_orientation(int i)
+  {
+    const double *om = atom->omega[i];
+    const double w[3] = {dim == 2 ? 0.0 : om[0], dim == 2 ? 0.0 : om[1], om[2]};
+    RVEMath::quat_advance(&state[i][QW], w, step_dt);
+  }
   // unwrapped position of local atom i (inline: it runs for every frame atom every step)
   void unwrapped(int i, double *xu) const
   {

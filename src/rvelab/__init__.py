@@ -6,7 +6,12 @@ results. Importing rvelab imports neither LAMMPS nor anything heavy: the
 ``lammps`` package itself imports :mod:`rvelab.plugin` to find the plugin.
 """
 
+import os
 from importlib import import_module
+
+# LAMMPS does the heavy work; numpy's OpenBLAS threads would otherwise spin on the
+# cores LAMMPS runs on after every small matrix product (set it yourself to override)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
 
