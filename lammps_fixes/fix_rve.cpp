@@ -491,8 +491,8 @@ void FixRVE::gather_current(bool orientations)
     x = gather_buf.data();
     q = x + 3 * nframe;
   }
-  for (int i : frame_local) {
-    const int m = (int) state[i][FRAME] - 1;
+  for (size_t n = 0; n < frame_local.size(); n++) {
+    const int i = frame_local[n], m = frame_local_q[n];
     unwrapped(i, &x[3 * m]);
     if (orientations_pending) advance_orientation(i);
     if (orientations)
@@ -558,8 +558,8 @@ void FixRVE::apply_frame_forces(bool torques)
 {
   double **f = atom->f;
   double **torque = atom->torque;
-  for (int i : frame_local) {
-    const int q = (int) state[i][FRAME] - 1;
+  for (size_t n = 0; n < frame_local.size(); n++) {
+    const int i = frame_local[n], q = frame_local_q[n];
     const double *a = &aframe[3 * q];
     for (int c = 0; c < 3; c++) f[i][c] += a[c];
     if (torques) {
@@ -607,8 +607,12 @@ void FixRVE::min_pre_neighbor()
 void FixRVE::pre_neighbor()
 {
   frame_local.clear();
+  frame_local_q.clear();
   for (int i = 0; i < atom->nlocal; i++)
-    if ((atom->mask[i] & groupbit) && state[i][FRAME] > 0.0) frame_local.push_back(i);
+    if ((atom->mask[i] & groupbit) && state[i][FRAME] > 0.0) {
+      frame_local.push_back(i);
+      frame_local_q.push_back((int) state[i][FRAME] - 1);
+    }
 }
 
 /* ---------------------------------------------------------------------- */

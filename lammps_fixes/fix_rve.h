@@ -114,7 +114,8 @@ class FixRVE : public Fix {
 
   // local indices of the owned frame atoms, rebuilt whenever atoms are exchanged
   // or sorted (pre_neighbor), so the per-step loops skip the bulk atoms
-  std::vector<int> frame_local;
+  std::vector<int> frame_local;      // local index i
+  std::vector<int> frame_local_q;    // its 0-based frame index
 
   // frame atoms of all RVEs, indexed like frame.atoms, the same on every rank
   int nframe;                                // M
