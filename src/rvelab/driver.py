@@ -152,7 +152,10 @@ def _build(scene):
         if b["setup"] in build.GRANULAR:
             return build.granular_setup(b["setup"], seed=seed)
         if b["setup"] in build.CRYSTAL:
-            return build.crystal_setup(b["setup"])
+            kw = {"mass": b["mass"]}
+            if b["lattice_constant"]:
+                kw["a"] = b["lattice_constant"]
+            return build.crystal_setup(b["setup"], **kw)
         raise SetupError(f"scene {scene.path}: [build] setup {b['setup']!r} is not a thesis setup; "
                          f"allowed: {', '.join(list(build.GRANULAR) + list(build.CRYSTAL))}")
     if b["builder"] == "granular":
