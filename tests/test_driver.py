@@ -88,3 +88,18 @@ def test_default_scene_first_load_steps_converge_and_keep_the_bounds(tmp_path):
             assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:first] < 1e-20))
     ordered(s, path[:first])
     assert s["D"][-1][0, 0] < 1.2 * s["P"][-1][0, 0] < 0  # a clear gap at 300 spheres
+
+
+def test_cli_run_and_plot_write_the_files(tmp_path):
+    from rvelab.cli import main
+
+    out = tmp_path / "cu.h5"
+    assert main(["run", f"{SCENES}/cu-static-quick.toml", "--out", str(out)]) == 0
+    assert out.exists() and out.with_suffix(".png").stat().st_size > 20_000
+    png = tmp_path / "again.png"
+    assert main(["plot", str(out), "--out", str(png)]) == 0
+    assert png.stat().st_size > 20_000
+    # a bad scene is a message and exit code 2, not a traceback
+    bad = tmp_path / "bad.toml"
+    bad.write_text(open(f"{SCENES}/cu-static-quick.toml").read() + "\n[relax]\ntol = 1e-6\n")
+    assert main(["run", str(bad), "--out", str(tmp_path / "bad.h5")]) == 2

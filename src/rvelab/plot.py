@@ -38,8 +38,10 @@ def plot_result(result, png=None):
 
     The x axis is the load step; the stress components shown are the normal
     stress 11 and the shear component the load path drives (largest off-diagonal
-    of F). Granular runs add the relaxation steps per load step and the kinetic
-    energy decay of each group's last load step (thesis figs 35, 37, 49, 51).
+    of F), with error bars for time averages. Granular runs add the relaxation
+    steps per load step, the kinetic energy decay of each group's last load step
+    and the contact-normal rose (thesis figs 35, 37, 38, 49, 51); atomistic runs
+    the potential and kinetic energies (figs 81, 85).
     """
     import json
 
@@ -71,7 +73,10 @@ def plot_result(result, png=None):
                 e = None if err is None else err[:, i, j]
                 ax.errorbar(step, s[:, i, j], yerr=e, marker="o", ms=3, label=g)
                 ax.set_ylabel(f"$\\sigma_{{{i + 1}{j + 1}}}$ [{unit}]")
-            if "relax_steps" in h5[g]:
+            if h5.attrs.get("kind") == "atomistic":
+                axes[1, 0].plot(step, h5[g]["potential_energy"][:], "-o", ms=3, label=f"{g}: pe")
+                axes[1, 1].plot(step, h5[g]["kinetic_energy"][:], "-s", ms=3, label=f"{g}: ke")
+            elif "relax_steps" in h5[g]:
                 axes[1, 0].plot(step, h5[g]["relax_steps"][:], "-o", ms=3, label=g)
             if polar is not None and "rose" in h5[g]:
                 counts = h5[g]["rose"][-1]
@@ -89,9 +94,14 @@ def plot_result(result, png=None):
             ax.axhline(0, color="0.7", lw=0.8)
             ax.legend()
         axes[1, 0].set_xlabel("load step")
-        axes[1, 0].set_ylabel("relaxation steps")
-        axes[1, 1].set_xlabel("relaxation step (last load step)")
-        axes[1, 1].set_ylabel("$E_{kin}/E_{kin,max}$")
+        if h5.attrs.get("kind") == "atomistic":
+            axes[1, 0].set_ylabel("potential energy (thermo pe)")
+            axes[1, 1].set_xlabel("load step")
+            axes[1, 1].set_ylabel("kinetic energy")
+        else:
+            axes[1, 0].set_ylabel("relaxation steps")
+            axes[1, 1].set_xlabel("relaxation step (last load step)")
+            axes[1, 1].set_ylabel("$E_{kin}/E_{kin,max}$")
         for ax in axes[1]:
             if ax.lines:
                 ax.legend()
