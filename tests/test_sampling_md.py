@@ -65,6 +65,7 @@ def test_thermostat_brings_the_crystal_to_the_target_temperature(lmp, rve_dirs, 
     for _ in range(200):
         lmp.command("run 10 pre no post no")
         temps.append(lmp.get_thermo("temp"))
+    print(kind, "mean T", round(np.mean(temps), 1))
     assert np.mean(temps) == pytest.approx(T, rel=0.1)
     assert sorted(lmp.available_ids("fix")) == sorted(["C", *thermostat_fix_ids(kind)])
 
@@ -79,6 +80,7 @@ def test_no_thermostat_is_nve_and_conserves_the_energy(lmp, rve_dirs):
     temp = 2 * res["kinetic_energy"] / (3 * (172 - 1) * KB)  # dof 3N - 3
     assert temp == pytest.approx(T, rel=0.1)
     lmp.command("run 0 post no")
+    print("NVE: T", round(temp, 1), "relative energy change", abs(lmp.get_thermo("etotal") - e0) / abs(e0))
     assert abs(lmp.get_thermo("etotal") - e0) < 1e-3 * abs(e0)
 
 
@@ -108,6 +110,20 @@ def test_bad_thermostat_input_is_refused_with_the_value_and_what_is_allowed():
 # --- the error bar is honest -------------------------------------------------------------
 
 
+def seed_scatter_over_predicted(lmp_factory, d, kind, n_relax, n_avg, every, seeds=8):
+    """Std over seeds of the time-averaged sigma_ii (pooled over the RVEs) / mean predicted stderr."""
+    sig, err = [], []
+    for seed in range(seeds):
+        lmp = lmp_factory()
+        cu_rve(lmp, d, kind, seed=1009 + 17 * seed)
+        res = sample_load_step(lmp, "C", n_relax, n_avg, every)
+        sig.append(res["sigma"])
+        err.append(res["sigma_err"])
+        lmp.close()
+    sig, err = np.array(sig), np.array(err)
+    return np.diag(np.sqrt(sig.var(axis=0, ddof=1).mean(axis=0)) / err.mean(axis=(0, 1)))
+
+
 @pytest.mark.parametrize("n_avg, every", [(500, 10), (2000, 1)], ids=["thesis-500-every-10", "2000-every-step"])
 def test_block_averaging_error_bar_is_honest_over_independent_seeds(lmp_factory, rve_dirs, n_avg, every):
     """8 seeds (velocities and random forces) x 4 independent islands, Langevin at 300 K.
@@ -118,21 +134,18 @@ def test_block_averaging_error_bar_is_honest_over_independent_seeds(lmp_factory,
     sigma (pooled over the 4 RVEs, 28 degrees of freedom) matches the predicted
     standard error (mean over seeds and RVEs of sigma_err) within a factor 2.
     """
-    sig, err = [], []
-    for seed in range(8):
-        lmp = lmp_factory()
-        cu_rve(lmp, rve_dirs[4], "langevin", seed=1009 + 17 * seed)
-        res = sample_load_step(lmp, "C", 1000, n_avg, every)
-        assert res["sigma"].shape == (4, 3, 3) and res["samples"] == n_avg // every
-        sig.append(res["sigma"])
-        err.append(res["sigma_err"])
-        lmp.close()
-    sig, err = np.array(sig), np.array(err)  # (seeds, K, 3, 3)
-    scatter = np.sqrt(sig.var(axis=0, ddof=1).mean(axis=0))
-    predicted = err.mean(axis=(0, 1))
-    ratio = np.diag(scatter / predicted)
+    ratio = seed_scatter_over_predicted(lmp_factory, rve_dirs[4], "langevin", 1000, n_avg, every)
     print(f"scatter / predicted stderr, diagonal ({n_avg} steps, every {every}):", ratio.round(2))
     assert np.all((ratio > 0.5) & (ratio < 2.0))
+
+
+def test_nose_hoover_error_bar_misses_the_memory_of_the_initial_velocities(lmp_factory, rve_dirs):
+    """The documented limit: a global thermostat leaves the small crystal's mode energies to
+    the initial velocities for longer than the window, so seeds scatter by more than the
+    error bar of one trajectory (doc/sampling.md: 3.5-5 times for this protocol)."""
+    ratio = seed_scatter_over_predicted(lmp_factory, rve_dirs[4], "nose-hoover", 1000, 500, 10)
+    print("Nose-Hoover scatter / predicted stderr, diagonal:", ratio.round(2))
+    assert np.all(ratio > 2.0)
 
 
 # --- sample_load_step --------------------------------------------------------------------
@@ -175,6 +188,7 @@ def test_stationarity_flags_a_crystal_that_is_still_heating(lmp, rve_dirs):
     lmp.command("velocity all set 0 0 0")
     heating = sample_load_step(lmp, "C", 0, 500, every=1)
     assert not heating["stationary_kinetic"] and not heating["stationary"][0]
+    print("drift z while heating: kinetic", round(heating["kinetic_drift_z"], 1))
     assert heating["kinetic_drift_z"] > 10
     for fix in thermostat_fix_ids("langevin"):
         lmp.command(f"unfix {fix}")
