@@ -37,7 +37,7 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
     eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
-    centroid_flag(-1), guard_warn(0), reduced(0), orientations_pending(0), step_dt(0.0), nframe(0), f_variable(0), f_stale(1),
+    centroid_flag(-1), guard_warn(0), reduced(0), computed(0), orientations_pending(0), step_dt(0.0), nframe(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
 }
@@ -710,6 +710,7 @@ void FixRVE::compute_constraint()
   if (f_variable || f_stale) evaluate_F();
   fprev = fbar;
   apply_constraint();
+  computed = 1;
   reduced = 0;
 }
 
@@ -721,6 +722,13 @@ void FixRVE::reduce_outputs()
 {
   if (reduced) return;
 
+  // before the first run nothing has been evaluated yet (no reference data, no
+  // F): report zeros with the reference volume rather than read unset arrays
+  if (!computed) {
+    std::fill(out.begin(), out.end(), 0.0);
+    for (int k = 0; k < nrve; k++) out[NOUT * k + OVOL] = frame.rves[k].volume;
+    return;
+  }
   std::fill(acc.begin(), acc.end(), 0.0);
   std::fill(mx.begin(), mx.end(), 0.0);
   tally_outputs();

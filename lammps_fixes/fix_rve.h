@@ -111,6 +111,7 @@ class FixRVE : public Fix {
   std::vector<double> mx, mx_all;      // nrve x NMAX, local and reduced
   std::vector<double> out;             // nrve x NOUT outputs
   int reduced;                         // 1 once outputs of this step are reduced
+  int computed;                        // 1 once the constraint has been evaluated (a run began)
 
   // local indices of the owned frame atoms, rebuilt whenever atoms are exchanged
   // or sorted (pre_neighbor), so the per-step loops skip the bulk atoms

@@ -103,3 +103,22 @@ def test_cli_run_and_plot_write_the_files(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(open(f"{SCENES}/cu-static-quick.toml").read() + "\n[relax]\ntol = 1e-6\n")
     assert main(["run", str(bad), "--out", str(tmp_path / "bad.h5")]) == 2
+
+
+def test_md_scene_records_time_averages_with_error_bars(tmp_path):
+    scene = load_scene(f"{SCENES}/cu-md-quick.toml")
+    out = run_scene(scene, tmp_path / "md.h5", progress=lambda line: None)
+    with h5py.File(out) as h5:
+        n = check_schema(h5, scene, ())
+        assert n == 3
+        for c in "DPS":
+            g = h5[c]
+            err, sigma = g["sigma_err"][:], g["sigma"][:]
+            assert err.shape == (n, 3, 3) and np.all(err > 0)
+            assert np.all(np.abs(sigma[:, 0, 0]) < 20 * err[:, 0, 0] + 1e5)  # bar: finite, sane
+            assert np.all(g["kinetic_energy"][:] > 0)
+            assert np.all(g["relax_steps"][:] == scene["md"]["relax_steps"] + scene["md"]["average_steps"])
+        # shear loads sigma_13 beyond its error bar under every constraint
+        for c in "DPS":
+            s, e = h5[c]["sigma"][-1, 0, 2], h5[c]["sigma_err"][-1, 0, 2]
+            assert s > 2 * e, (c, s, e)

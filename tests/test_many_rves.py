@@ -85,3 +85,16 @@ def test_library_refuses_bad_input_by_name(lmp, tmp_path):
     lmp.command("run 0 post no")
     vol = output_array(lmp, "C")[:, 18]
     np.testing.assert_allclose(vol, vol[0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["D", "P", "S"])
+def test_outputs_before_the_first_run_are_zeros_with_the_reference_volume(lmp, tmp_path, kind):
+    ranges = lj_islands(lmp, OFFSETS[:2])
+    frame, _ = fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A, tag_ranges=ranges)
+    lmp.command(f"fix C all {STYLES[kind]} frame {tmp_path / 'rve.frame'} penalty 40")
+    out = output_array(lmp, "C")
+    assert np.all(out[:, :18] == 0.0) and np.all(out[:, 19:] == 0.0)
+    np.testing.assert_array_equal(out[:, 18], [r.volume for r in frame.rves])
+    assert lmp.extract_fix("C", 0, 0) == 0.0
+    lmp.command("run 0 post no")  # and a run afterwards evaluates as usual
+    assert output_array(lmp, "C")[0, 18] > 0
