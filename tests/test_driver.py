@@ -122,3 +122,23 @@ def test_md_scene_records_time_averages_with_error_bars(tmp_path):
         for c in "DPS":
             s, e = h5[c]["sigma"][-1, 0, 2], h5[c]["sigma_err"][-1, 0, 2]
             assert s > 2 * e, (c, s, e)
+
+
+def test_a_scene_imports_and_builds_only_what_it_needs(tmp_path):
+    """A granular scene imports no ASE and no MD sampling; a 0 K scene makes no thermostat."""
+    import subprocess
+    import sys
+
+    code = f"""
+import sys
+from rvelab.scene import load_scene
+from rvelab import driver
+for name in ("granular-2d-quick", "cu-static-quick"):
+    scene = load_scene("{SCENES}/" + name + ".toml")
+    driver.run_scene(scene, r"{tmp_path}/" + name + ".h5", progress=lambda line: None)
+print("ase" in sys.modules, "rvelab.sampling" in sys.modules, "rvelab.relax" in sys.modules)
+"""
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    ase, sampling, relax = run.stdout.split()[-3:]
+    assert (ase, sampling, relax) == ("False", "False", "True")
