@@ -8,6 +8,7 @@
 
 #include "fix_rve_linear.h"
 #include "fix_rve_periodic.h"
+#include "fix_rve_relax.h"
 #include "fix_rve_traction.h"
 
 #include <cstdio>
@@ -43,6 +44,8 @@ static const Style STYLES[] = {
      (lammpsplugin_factory2 *) &fix_creator<FixRVEPeriodic>},
     {"rve/traction", "uniform-traction (S) frame constraint",
      (lammpsplugin_factory2 *) &fix_creator<FixRVETraction>},
+    {"rve/relax", "leapfrog with implicit mass-proportional damping (quasi-static relaxation)",
+     (lammpsplugin_factory2 *) &fix_creator<FixRVERelax>},
 };
 
 // The plugin's C++ classes depend on the exact layout of LAMMPS's classes, so

@@ -7,12 +7,10 @@ has fallen to ``tol`` times its largest value in this load step,
 
 * ``thesis``: mass-proportional global damping C = alpha_g M with the schedule
   (4.54), alpha_g = alpha_g0 for n_r <= n_r0, then
-  alpha_g0 + (n_r - n_r0)^2 / alpha_bar. It is applied as ``fix langevin`` at
-  zero temperature (drag m v / damp with damp = 1/alpha_g, on rotations too),
-  re-set every chunk. The thesis integrates the damping implicitly (4.52),
-  stable for any alpha_g; LAMMPS's drag is explicit, and on the rotations
-  (``omega yes``) it diverged here from alpha_g dt of about 0.65 on, so alpha_g
-  is capped at ALPHA_DT_MAX / dt.
+  alpha_g0 + (n_r - n_r0)^2 / alpha_bar, integrated as the thesis does, by
+  central differences with the damping implicit (4.52-4.53): ``fix rve/relax``
+  of the plugin, on translations and rotations, stable for any alpha_g. The
+  schedule is followed chunk by chunk (``fix_modify ID alpha``).
 A load step with nothing to relax (the kinetic energy stays at round-off
 level: E_kin,max below 1e-14 of the potential energy, or below 1e-24 per
 particle) ends at once.
@@ -26,7 +24,6 @@ from dataclasses import dataclass, field
 from rvelab.engine import commands
 
 FIX = "rvelab_relax"
-ALPHA_DT_MAX = 0.25  # cap of alpha_g dt for the explicit drag (see above)
 
 
 def thesis_alpha(n, alpha_g0, n_r0, alpha_bar):
@@ -51,11 +48,12 @@ class QuasiStatic:
 
     def setup(self, lmp):
         """Integrator, kinetic-energy computes and (Cundall) damping."""
-        lines = ["fix rvelab_nve all nve/sphere",
-                 "compute rvelab_ke all ke", "compute rvelab_erot all erotate/sphere"]
+        lines = ["compute rvelab_ke all ke", "compute rvelab_erot all erotate/sphere"]
         if self.p["method"] == "cundall":
             g = float(self.p["cundall"])
-            lines.append(f"fix {FIX} all damping/cundall {g!r} {g!r}")
+            lines += ["fix rvelab_nve all nve/sphere", f"fix {FIX} all damping/cundall {g!r} {g!r}"]
+        else:
+            lines.append(f"fix {FIX} all rve/relax alpha {float(self.p['alpha_g0'])!r}")
         commands(lmp, lines, where=self.where)
 
     def kinetic_energy(self, lmp):
@@ -64,12 +62,10 @@ class QuasiStatic:
     def relax(self, lmp):
         p = self.p
         kmax, n, history = 0.0, 0, []
-        cap = ALPHA_DT_MAX / self.dt
         while n < p["max_steps"]:
             if p["method"] == "thesis":
-                alpha = min(cap, thesis_alpha(n, p["alpha_g0"], p["n_r0"], p["alpha_bar"]))
-                commands(lmp, f"fix {FIX} all langevin 0.0 0.0 {1.0 / alpha!r} {self.seed} omega yes",
-                         where=self.where)
+                alpha = thesis_alpha(n, p["alpha_g0"], p["n_r0"], p["alpha_bar"])
+                commands(lmp, f"fix_modify {FIX} alpha {alpha!r}", where=self.where)
             commands(lmp, f"run {p['chunk']} post no", where=self.where)
             n += p["chunk"]
             ke = self.kinetic_energy(lmp)
