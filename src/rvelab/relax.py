@@ -10,7 +10,12 @@ has fallen to ``tol`` times its largest value in this load step,
   alpha_g0 + (n_r - n_r0)^2 / alpha_bar, integrated as the thesis does, by
   central differences with the damping implicit (4.52-4.53): ``fix rve/relax``
   of the plugin, on translations and rotations, stable for any alpha_g. The
-  schedule is followed chunk by chunk (``fix_modify ID alpha``).
+  schedule is followed chunk by chunk (``fix_modify ID alpha``). With the
+  thesis's Box 9 values (alpha_g0 = 20, n_r0 = 50, alpha_bar = 1) alpha_g
+  passes 1e4 within 150 steps and motion freezes: the criterion is then met
+  because the damping stops the particles, within some 700 steps, whether or
+  not the packing is at static equilibrium. A smaller alpha_bar growth (larger
+  alpha_bar) relaxes further per load step at more cost.
 A load step with nothing to relax (the kinetic energy stays at round-off
 level: E_kin,max below 1e-14 of the potential energy, or below 1e-24 per
 particle) ends at once.
