@@ -43,9 +43,9 @@ def run_demo(out="results/demo.h5", plot=True, cells=4, penalty=50.0):
     """Run the default scene; returns the result file path."""
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    rve = fcc_cube(cells, CU_LATTICE)
+    rve = fcc_cube(cells, CU_LATTICE, mass=CU_MASS)
     data, frame = out.with_suffix(".data"), out.with_suffix(".frame")
-    rve.write_data(data, mass=CU_MASS)
+    rve.write_data(data)
     rve.frame.write(frame)
 
     lmp = lammps_instance()
