@@ -1,4 +1,4 @@
-"""Command line: ``rvelab info``, ``rvelab demo``."""
+"""Command line: ``rvelab info``, ``rvelab demo``, ``rvelab validate``."""
 
 import argparse
 import importlib.metadata as md
@@ -31,6 +31,13 @@ def cmd_demo(args):
     return 0
 
 
+def cmd_validate(args):
+    from rvelab.validate import run_validation
+
+    tables = run_validation(quick=args.quick, out=args.out)
+    return 0 if all(t.passed for t in tables) else 1
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -39,6 +46,10 @@ def main(argv=None):
     demo.add_argument("--out", default="results/demo.h5", help="HDF5 result file")
     demo.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
     demo.set_defaults(func=cmd_demo)
+    val = sub.add_parser("validate", help="compare with independent references; print tables, write CSV and plots")
+    val.add_argument("--quick", action="store_true", help="the small CI set (about a minute) instead of the full benchmark")
+    val.add_argument("--out", default="results/validation", help="directory for CSV tables, summary and plots")
+    val.set_defaults(func=cmd_validate)
     args = parser.parse_args(argv)
     return args.func(args)
 

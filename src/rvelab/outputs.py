@@ -53,3 +53,15 @@ def rve_outputs(lmp, fix_id):
 def to_pressure_units(lmp, stress):
     """Convert force/area to the unit style's pressure unit (bar for metal, atm for real)."""
     return np.asarray(stress) * lmp.extract_global("nktv2p")
+
+
+def stress_from_pressure(lmp, p6):
+    """Cauchy stress (3, 3), tension positive, force/area, from a LAMMPS pressure tensor.
+
+    ``p6`` is the 6-vector (xx, yy, zz, xy, xz, yz) of ``compute pressure`` in the
+    unit style's pressure units (bar for metal); the stress is ``-p / nktv2p``.
+    Multiply by the volume for the virial sum of r (x) f (energy units, with the
+    opposite sign).
+    """
+    xx, yy, zz, xy, xz, yz = np.asarray(p6, dtype=float)[:6]
+    return -np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]) / lmp.extract_global("nktv2p")

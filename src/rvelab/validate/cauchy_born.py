@@ -1,0 +1,120 @@
+"""Reference 2: the homogenized stress of a perfect fcc RVE against Cauchy-Born.
+
+For each constraint, load case and size the rvelab value is the change of the
+homogenized stress from the relaxed reference state, ``sigma(F) - sigma(I)``;
+the reference is ASE's stress of the perfect periodic cell,
+``sigma_CB(F_f) - sigma_CB(F_f,I)``, at the mean deformation of the frame
+surface ``F_f = (1/|V|) sum_q (x_q - O) (x) A_q`` (which differs from the
+prescribed F by the penalty residual only, < 1e-4). The error is the largest
+component difference over the largest reference component.
+
+Reference state and free surfaces: the RVE's X is the perfect lattice, not a
+relaxed cluster. Its free surfaces are stressed at F = I (the frame holds the
+surface stress: sigma(I) > 0, ~ 1/n); subtracting sigma(I) removes that
+prestress, and what remains is the O(1/n) size bias of the response
+(``rvelab.validate.shared_boundary`` explains its bond-counting part).
+
+Remedy (post-processing): with sizes n1 < n2 of one constraint,
+``sigma_R = (n2 s(n2) - n1 s(n1)) / (n2 - n1)`` applied to ``s = sigma(F) - sigma(I)``
+removes the c/n term of ``s(n) = s_inf + c/n + O(1/n^2)`` (Richardson
+extrapolation in 1/n, :func:`rvelab.validate.convergence.richardson`). It is
+reported for the two largest sizes.
+
+An RVE that slips (atoms farther than :data:`~rvelab.validate.crystal_rve.SLIP`
+from the affine image of the relaxed reference; under S the free edges nucleate
+dislocations in shear) has left the elastic branch Cauchy-Born describes: its
+rows are reported, not judged.
+"""
+
+import numpy as np
+
+from rvelab.validate.convergence import observed_order, richardson
+from rvelab.validate.materials import EV_A3_GPA
+from rvelab.validate.references import cauchy_born_stress
+from rvelab.validate.report import Row, Table
+from rvelab.validate.study import LOAD_CASES
+
+#: tolerances: the raw size bias must stay below BIAS/n (D, P) or S_BIAS (S, no clear order);
+#: the observed order of D and P within ORDER_TOL of 1; the extrapolated stress within EXTRAP_TOL
+BIAS = 1.0
+S_BIAS = 0.05
+ORDER_TOL = 0.3
+EXTRAP_TOL = {True: 0.03, False: 0.01}
+
+
+def stress_change(res, case):
+    return res.records[case].sigma - res.records["I"].sigma
+
+
+def reference_change(material, a0, res, case):
+    r, r0 = res.records[case], res.records["I"]
+    return cauchy_born_stress(material, r.F_frame, a0) - cauchy_born_stress(material, r0.F_frame, a0)
+
+
+def relative_error(value, reference):
+    return float(np.abs(value - reference).max() / np.abs(reference).max())
+
+
+def errors(study):
+    """``{(kind, case): [(n, error, slipped, ds, ref), ...]}`` over the sizes of the study."""
+    out = {}
+    for kind in study.results:
+        for case in LOAD_CASES:
+            rows = []
+            for n in study.sizes(kind):
+                res = study.get(kind, n)
+                ds = stress_change(res, case)
+                ref = reference_change(study.material, study.a0, res, case)
+                ok = res.records[case].converged and res.records["I"].converged
+                rows.append((n, relative_error(ds, ref) if ok else float("inf"), res.records[case].slipped(), ds, ref))
+            out[(kind, case)] = rows
+    return out
+
+
+def run(study, quick=True):
+    """Table of reference 2 from a :class:`~rvelab.validate.study.CrystalStudy`."""
+    table = Table("cauchy_born", "2. Cauchy-Born: sigma(F) - sigma(I) of a perfect fcc Cu RVE vs the periodic cell")
+    errs = errors(study)
+    for (kind, case), rows in errs.items():
+        ns = [r[0] for r in rows]
+        n, e, slipped, ds, ref = rows[-1]
+        comp = np.unravel_index(np.abs(ref).argmax(), ref.shape)
+        label = f"{kind} {case}"
+        if any(r[2] for r in rows):
+            bad = [f"n={r[0]}: {r[2]}" for r in rows if r[2]]
+            table.add(Row.info(f"{label}: n={n}, sigma_{comp[0] + 1}{comp[1] + 1} (slipped atoms {', '.join(bad)})",
+                               ds[comp] * EV_A3_GPA, ref[comp] * EV_A3_GPA, "GPa",
+                               "left the elastic branch: not compared"))
+            continue
+        tol = BIAS / n if kind != "S" else S_BIAS
+        table.add(Row(f"{label}: n={n}, sigma_{comp[0] + 1}{comp[1] + 1}", ds[comp] * EV_A3_GPA,
+                      ref[comp] * EV_A3_GPA, e, tol, e <= tol, "GPa",
+                      f"size bias, error x n = {e * n:.3f}"))
+        p = observed_order(ns, [r[1] for r in rows])
+        if kind == "S":
+            table.add(Row.info(f"{label}: observed order in 1/n ({ns[0]}..{ns[-1]})", p, 1.0))
+        else:
+            table.add(Row(f"{label}: observed order in 1/n ({ns[0]}..{ns[-1]})", p, 1.0, abs(p - 1.0), ORDER_TOL,
+                          bool(abs(p - 1.0) <= ORDER_TOL)))
+        if len(rows) >= 2:
+            (n1, _, _, d1, r1), (n2, _, _, d2, r2) = rows[-2], rows[-1]
+            ext = richardson(n1, d1, n2, d2)
+            ref_ext = 0.5 * (r1 + r2)
+            e_ext = relative_error(ext, ref_ext)
+            q = f"{label}: Richardson ({n1}, {n2})"
+            if kind == "S":
+                table.add(Row.info(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, "GPa"))
+            else:
+                tol = EXTRAP_TOL[quick]
+                table.add(Row(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, e_ext, tol, e_ext <= tol, "GPa"))
+    # the error-against-size grid
+    sizes = sorted({r[0] for rows in errs.values() for r in rows})
+    head = "   error vs n: " + " ".join(f"{n:>8d}" for n in sizes)
+    table.notes.append(head.strip())
+    for (kind, case), rows in errs.items():
+        by_n = {r[0]: r for r in rows}
+        cells = [(f"{by_n[n][1]:8.4f}" + ("*" if by_n[n][2] else " ")) if n in by_n else "       -" for n in sizes]
+        table.notes.append(f"{kind} {case:16s}" + " ".join(cells))
+    table.notes.append("* = slipped (not on the elastic branch); error = max|ds - ds_CB| / max|ds_CB|")
+    table.wall = study.wall
+    return table, errs
