@@ -20,10 +20,11 @@ removes the c/n term of ``s(n) = s_inf + c/n + O(1/n^2)`` (Richardson
 extrapolation in 1/n, :func:`rvelab.validate.convergence.richardson`). It is
 reported for the two largest sizes.
 
-An RVE that slips (atoms farther than :data:`~rvelab.validate.crystal_rve.SLIP`
-from the affine image of the relaxed reference; under S the free edges nucleate
-dislocations in shear) has left the elastic branch Cauchy-Born describes: its
-rows are reported, not judged.
+An RVE whose atoms rearrange (atoms farther than :data:`~rvelab.validate.crystal_rve.SLIP`
+from the affine image of the relaxed reference; under S the free edges and
+corners of the small cubes do in shear) has left the elastic branch
+Cauchy-Born describes: such sizes are listed in the row's note and left out
+of the comparison, the order and the extrapolation.
 """
 
 import numpy as np
@@ -75,46 +76,49 @@ def run(study, quick=True):
     """Table of reference 2 from a :class:`~rvelab.validate.study.CrystalStudy`."""
     table = Table("cauchy_born", "2. Cauchy-Born: sigma(F) - sigma(I) of a perfect fcc Cu RVE vs the periodic cell")
     errs = errors(study)
-    for (kind, case), rows in errs.items():
-        ns = [r[0] for r in rows]
-        n, e, slipped, ds, ref = rows[-1]
-        comp = np.unravel_index(np.abs(ref).argmax(), ref.shape)
+    for (kind, case), all_rows in errs.items():
         label = f"{kind} {case}"
-        if any(r[2] for r in rows):
-            bad = [f"n={r[0]}: {r[2]}" for r in rows if r[2]]
-            table.add(Row.info(f"{label}: n={n}, sigma_{comp[0] + 1}{comp[1] + 1} (slipped atoms {', '.join(bad)})",
-                               ds[comp] * EV_A3_GPA, ref[comp] * EV_A3_GPA, "GPa",
-                               "left the elastic branch: not compared"))
+        rows = [r for r in all_rows if not r[2]]  # the sizes that stayed on the elastic branch
+        bad = ", ".join(f"n={r[0]}: {r[2]}" for r in all_rows if r[2])
+        note = f"rearranged atoms {bad}: those sizes not compared" if bad else ""
+        if not rows:
+            n, e, _, ds, ref = all_rows[-1]
+            comp = np.unravel_index(np.abs(ref).argmax(), ref.shape)
+            table.add(Row.info(f"{label}: n={n}, sigma_{comp[0] + 1}{comp[1] + 1} (rearranged at every size)",
+                               ds[comp] * EV_A3_GPA, ref[comp] * EV_A3_GPA, "GPa", note))
             continue
+        ns = [r[0] for r in rows]
+        n, e, _, ds, ref = rows[-1]
+        comp = np.unravel_index(np.abs(ref).argmax(), ref.shape)
         tol = BIAS / n if kind != "S" else S_BIAS
         table.add(Row(f"{label}: n={n}, sigma_{comp[0] + 1}{comp[1] + 1}", ds[comp] * EV_A3_GPA,
                       ref[comp] * EV_A3_GPA, e, tol, e <= tol, "GPa",
-                      f"size bias, error x n = {e * n:.3f}"))
+                      "; ".join(x for x in (f"size bias, error x n = {e * n:.3f}", note) if x)))
+        if len(rows) < 2:
+            continue
         p = observed_order(ns, [r[1] for r in rows])
+        q = f"{label}: observed order in 1/n ({', '.join(map(str, ns))})"
         if kind == "S":
-            table.add(Row.info(f"{label}: observed order in 1/n ({ns[0]}..{ns[-1]})", p, 1.0))
+            table.add(Row.info(q, p, 1.0))
         else:
-            table.add(Row(f"{label}: observed order in 1/n ({ns[0]}..{ns[-1]})", p, 1.0, abs(p - 1.0), ORDER_TOL,
-                          bool(abs(p - 1.0) <= ORDER_TOL)))
-        if len(rows) >= 2:
-            (n1, _, _, d1, r1), (n2, _, _, d2, r2) = rows[-2], rows[-1]
-            ext = richardson(n1, d1, n2, d2)
-            ref_ext = 0.5 * (r1 + r2)
-            e_ext = relative_error(ext, ref_ext)
-            q = f"{label}: Richardson ({n1}, {n2})"
-            if kind == "S":
-                table.add(Row.info(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, "GPa"))
-            else:
-                tol = EXTRAP_TOL[quick]
-                table.add(Row(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, e_ext, tol, e_ext <= tol, "GPa"))
+            table.add(Row(q, p, 1.0, abs(p - 1.0), ORDER_TOL, bool(abs(p - 1.0) <= ORDER_TOL)))
+        (n1, _, _, d1, r1), (n2, _, _, d2, r2) = rows[-2], rows[-1]
+        ext = richardson(n1, d1, n2, d2)
+        ref_ext = 0.5 * (r1 + r2)
+        e_ext = relative_error(ext, ref_ext)
+        q = f"{label}: Richardson ({n1}, {n2})"
+        if kind == "S":
+            table.add(Row.info(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, "GPa"))
+        else:
+            tol = EXTRAP_TOL[quick]
+            table.add(Row(q, ext[comp] * EV_A3_GPA, ref_ext[comp] * EV_A3_GPA, e_ext, tol, e_ext <= tol, "GPa"))
     # the error-against-size grid
     sizes = sorted({r[0] for rows in errs.values() for r in rows})
-    head = "   error vs n: " + " ".join(f"{n:>8d}" for n in sizes)
-    table.notes.append(head.strip())
+    table.notes.append(f"{'error vs n':18s} " + " ".join(f"{n:>8d} " for n in sizes))
     for (kind, case), rows in errs.items():
         by_n = {r[0]: r for r in rows}
         cells = [(f"{by_n[n][1]:8.4f}" + ("*" if by_n[n][2] else " ")) if n in by_n else "       -" for n in sizes]
-        table.notes.append(f"{kind} {case:16s}" + " ".join(cells))
-    table.notes.append("* = slipped (not on the elastic branch); error = max|ds - ds_CB| / max|ds_CB|")
+        table.notes.append(f"{kind} {case:16s} " + " ".join(cells))
+    table.notes.append("* = atoms rearranged (not on the elastic branch); error = max|ds - ds_CB| / max|ds_CB|")
     table.wall = study.wall
     return table, errs

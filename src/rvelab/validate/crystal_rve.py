@@ -21,6 +21,7 @@ from rvelab.build import fcc_cube
 from rvelab.engine import commands, lammps_instance
 from rvelab.errors import ConvergenceError, SetupError
 from rvelab.outputs import rve_outputs
+from rvelab.stability import check_deformation
 from rvelab.validate.materials import CU_MISHIN
 
 STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
@@ -140,7 +141,7 @@ class CrystalRVE:
         x = x[self._frame_idx] - self._origin
         return x.T @ self._area / self._volume0
 
-    def relax(self, F, from_reference=True, strict=True):
+    def relax(self, F, from_reference=True, strict=True, check=True):
         """Set F, minimise, and return the :class:`Record` of the relaxed state.
 
         The first call relaxes the reference state (give F = I) and keeps it.
@@ -150,10 +151,14 @@ class CrystalRVE:
         or from the current state mapped from the current F to the new one
         (``from_reference=False``, a load path in steps). A minimization that
         stops above ``ftol`` raises :class:`ConvergenceError`, or with
-        ``strict=False`` returns its record with ``converged = False``.
+        ``strict=False`` returns its record with ``converged = False``. With
+        ``check=True`` an F beyond :func:`rvelab.stability.check_deformation`'s
+        limits is refused before it reaches the fix.
         """
         F = np.asarray(F, dtype=float)
         where = f"CrystalRVE({self.n}, {self.kind}) at F = {F.ravel().round(6).tolist()}"
+        if check:
+            check_deformation(F, where=where)
         t0, s0 = time.perf_counter(), self.lmp.extract_global("ntimestep")
         if from_reference and self._x_ref is not None:
             # back to F = I (the remap happens at this run 0), then the saved relaxed reference

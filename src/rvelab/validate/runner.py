@@ -12,7 +12,7 @@ from rvelab.validate.study import run_study
 
 #: RVE sizes (unit cells per edge) of the quick (CI) and the full (benchmark) run
 SIZES = {
-    True: {"D": [3, 4, 5], "P": [3, 4, 5], "S": [4, 5]},
+    True: {"D": [3, 4, 5], "P": [3, 4, 5], "S": [3, 4]},
     False: {"D": [4, 5, 6, 7, 8, 10, 12], "P": [4, 5, 6, 7, 8, 10, 12], "S": [4, 5, 6, 7, 8, 10, 12]},
 }
 

@@ -1,0 +1,131 @@
+"""Explicit-integration stability of stiff contacts, and deformations too extreme to drive.
+
+Velocity Verlet is stable for a linear mode only if ``omega dt < 2``. The rve
+fixes check their own penalty modes (``rve_fix_common.rst``); this module does
+the same for Hertzian contacts, whose stiffness grows with the overlap, and
+checks a prescribed F before it is handed to a fix.
+
+Hertz (normal, no damping), with effective modulus ``E*``, radius ``R*`` and
+mass ``m*``:
+
+* force ``f = (4/3) E* sqrt(R*) d^(3/2)``, tangent stiffness ``k = 2 E* sqrt(R* d)``;
+* impact at speed ``v``: largest overlap ``d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5)``,
+  contact time ``t_c = 2.9432 d_max / v`` (Johnson, *Contact Mechanics*, 11.2);
+* at ``d_max`` the contact is stiffest, ``omega_max^2 = k(d_max)/m* = (15/8) v^2/d_max^2``,
+  so ``dt_crit = 2/omega_max = 1.4606 d_max / v = 0.4963 t_c``: an explicit step
+  longer than about half the contact time is unstable at the peak of the impact.
+"""
+
+import math
+
+import numpy as np
+
+from rvelab.errors import StabilityError
+
+#: t_c = HERTZ_TIME * d_max / v: 2 int_0^1 dx / sqrt(1 - x^(5/2))
+HERTZ_TIME = 2.0 * math.sqrt(math.pi) * math.gamma(0.4) / (2.5 * math.gamma(0.9))
+
+
+def effective_modulus(E1, nu1, E2=None, nu2=None):
+    """``E* = 1 / ((1 - nu1^2)/E1 + (1 - nu2^2)/E2)`` (same material if E2 is None)."""
+    E2 = E1 if E2 is None else E2
+    nu2 = nu1 if nu2 is None else nu2
+    return 1.0 / ((1.0 - nu1 ** 2) / E1 + (1.0 - nu2 ** 2) / E2)
+
+
+def effective(a, b):
+    """``a b / (a + b)`` (effective radius or mass; ``b = inf`` for a wall or a fixed particle)."""
+    return a if math.isinf(b) else a * b / (a + b)
+
+
+def hertz_force(overlap, E_eff, R_eff):
+    """Normal Hertz force at ``overlap`` (force units)."""
+    return 4.0 / 3.0 * E_eff * math.sqrt(R_eff) * overlap ** 1.5
+
+
+def hertz_stiffness(overlap, E_eff, R_eff):
+    """Tangent normal stiffness ``df/dd = 2 E* sqrt(R* d)`` at ``overlap``."""
+    return 2.0 * E_eff * math.sqrt(R_eff * overlap)
+
+
+def hertz_max_overlap(speed, E_eff, R_eff, m_eff):
+    """Largest overlap of an undamped head-on impact at relative ``speed``."""
+    return (15.0 * m_eff * speed ** 2 / (16.0 * E_eff * math.sqrt(R_eff))) ** 0.4
+
+
+def hertz_contact_time(speed, E_eff, R_eff, m_eff):
+    """Duration of an undamped Hertzian impact at relative ``speed``."""
+    return HERTZ_TIME * hertz_max_overlap(speed, E_eff, R_eff, m_eff) / speed
+
+
+def critical_timestep(stiffness, mass):
+    """Largest stable velocity-Verlet step ``2 sqrt(m/k)`` of a linear spring."""
+    return 2.0 * math.sqrt(mass / stiffness)
+
+
+def hertz_critical_timestep(speed, E_eff, R_eff, m_eff):
+    """``2/omega`` at the stiffest moment of an impact at ``speed`` (= 0.4963 x contact time)."""
+    d = hertz_max_overlap(speed, E_eff, R_eff, m_eff)
+    return critical_timestep(hertz_stiffness(d, E_eff, R_eff), m_eff)
+
+
+def check_timestep(dt, stiffness, mass, what="contact", margin=1.0):
+    """Raise :class:`StabilityError` if ``omega dt >= 2 margin`` for ``omega^2 = stiffness/mass``.
+
+    Returns ``omega dt`` otherwise. The message names the mode, ``omega dt`` and
+    the largest stable time step.
+    """
+    omega_dt = math.sqrt(stiffness / mass) * dt
+    if not omega_dt < 2.0 * margin:
+        raise StabilityError(
+            f"{what}: time step {dt:.6g} is unstable: omega*dt = {omega_dt:.4g} >= {2.0 * margin:g} "
+            f"(stiffness {stiffness:.6g}, mass {mass:.6g}); the largest stable time step is "
+            f"{margin * critical_timestep(stiffness, mass):.6g}")
+    return omega_dt
+
+
+def check_hertz_timestep(dt, speed, E_eff, R_eff, m_eff, margin=1.0):
+    """:func:`check_timestep` at the stiffest moment of a Hertzian impact at ``speed``."""
+    d = hertz_max_overlap(speed, E_eff, R_eff, m_eff)
+    t_c = hertz_contact_time(speed, E_eff, R_eff, m_eff)
+    return check_timestep(dt, hertz_stiffness(d, E_eff, R_eff), m_eff,
+                          f"Hertz contact at impact speed {speed:.6g} (contact time {t_c:.6g}, largest "
+                          f"overlap {d:.6g})", margin)
+
+
+def principal_stretches(F):
+    """Singular values of F (the principal stretches), ascending."""
+    return np.linalg.svd(np.asarray(F, dtype=float), compute_uv=False)[::-1]
+
+
+def check_deformation(F, min_stretch=0.5, max_stretch=2.0, where="F"):
+    """Refuse a deformation gradient that no RVE can be driven to in one step.
+
+    The rve fixes refuse only det F <= 0. A smaller principal stretch than
+    ``min_stretch`` (default 0.5) or a larger one than ``max_stretch`` (2) maps
+    nearest neighbours inside each other's cores or out of each other's
+    cutoff in one affine remap: interaction energies are then enormous or
+    zero, and the relaxation from such a state says nothing. Drive such
+    deformations in increments instead.
+
+    Returns the principal stretches; raises :class:`StabilityError` naming
+    det F, the offending stretch and its direction.
+    """
+    F = np.asarray(F, dtype=float)
+    if F.shape != (3, 3) or not np.all(np.isfinite(F)):
+        raise StabilityError(f"{where}: F must be a finite 3 x 3 matrix, got {F.tolist()}")
+    det = float(np.linalg.det(F))
+    if not det > 0:
+        raise StabilityError(f"{where}: det F must be > 0, got {det:.6g}")
+    u, s, vt = np.linalg.svd(F)
+    lo, hi = s.min(), s.max()
+    if lo < min_stretch or hi > max_stretch:
+        k = int(np.argmin(s)) if lo < min_stretch else int(np.argmax(s))
+        word = "smallest" if lo < min_stretch else "largest"
+        limit = min_stretch if lo < min_stretch else max_stretch
+        raise StabilityError(
+            f"{where}: det F = {det:.6g}; the {word} principal stretch {s[k]:.6g} (reference direction "
+            f"{np.round(vt[k], 4).tolist()}) is beyond the limit {limit:g}: one affine step would put "
+            f"neighbours {'inside each other' if lo < min_stretch else 'out of range'}; "
+            "apply it in increments")
+    return np.sort(s)

@@ -1,0 +1,125 @@
+"""Near-singular F (det F = 1e-3): what the fixes do with it, and rvelab's refusal.
+
+The fixes refuse det F <= 0 only. det F = 1e-3 is accepted and remapped:
+isotropically (F = 0.1 I) every distance shrinks tenfold, the energy jumps by
+~1e7 eV, and under D the relaxation cannot reach an equilibrium (the stress is
+finite but enormous); under S the frame folds instead (the weak constraint
+keeps only sum (x_q - O) (x) A_q), so the stress is near zero and only the
+frame volume (column 19) far from det F |V| shows it. Uniaxially (F11 = 1e-3)
+the shrink-wrapped box collapses and LAMMPS stops at the next run with a
+neighbor-binning error that does not mention F. rvelab's drivers therefore
+refuse such F before it reaches a fix (rvelab.stability.check_deformation),
+with a message naming det F, the principal stretch and its direction.
+"""
+
+import numpy as np
+import pytest
+
+from rvelab.errors import StabilityError
+from rvelab.outputs import rve_outputs
+from rvelab.stability import check_deformation
+from rvelab.validate.crystal_rve import CrystalRVE
+
+ISOTROPIC = 0.1 * np.eye(3)  # det 1e-3
+UNIAXIAL = np.diag([1e-3, 1.0, 1.0])  # det 1e-3
+
+
+def relaxed(kind):
+    rve = CrystalRVE(3, kind, ftol=1e-6)
+    rve.relax(np.eye(3))
+    return rve
+
+
+def set_f(rve, f):
+    rve.lmp.command("fix_modify C F " + " ".join(repr(float(v)) for v in f.ravel()))
+
+
+def test_det_not_positive_is_refused_by_the_fix():
+    with relaxed("D") as rve:
+        with pytest.raises(Exception, match=r"Fix C \(rve/linear\): det F must be > 0, got -0.001"):
+            set_f(rve, np.diag([-1e-3, 1.0, 1.0]))
+
+
+def test_isotropic_det_1e_3_is_accepted_and_meaningless():
+    with relaxed("D") as rve:
+        volume = rve.rve.volume
+        set_f(rve, ISOTROPIC)
+        rve.lmp.command("run 0 post no")  # accepted: the remap shrinks every distance tenfold
+        assert rve.lmp.get_natoms() == rve.natoms
+        assert rve.lmp.get_thermo("pe") > 1e6  # eV, from about -560
+        rve.lmp.command("minimize 0 1e-6 1000 10000")
+        o = rve_outputs(rve.lmp, "C")
+        assert np.all(np.isfinite(o.sigma)) and np.abs(o.sigma).max() > 1e3  # eV/Å^3: finite, absurd
+        assert rve.lmp.get_thermo("fnorm") > 1.0  # no equilibrium within 1000 iterations
+        assert o.volume == pytest.approx(1e-3 * volume, rel=1e-12)
+    with relaxed("S") as rve:
+        volume = rve.rve.volume
+        set_f(rve, ISOTROPIC)
+        rve.lmp.command("minimize 0 1e-6 1000 10000")
+        o = rve_outputs(rve.lmp, "C")
+        # the frame folds: small stress, and a frame volume far from det F |V|
+        assert np.abs(o.sigma).max() < 0.1
+        assert abs(o.volume - 1e-3 * volume) > 100 * 1e-3 * volume
+
+
+@pytest.mark.xfail(strict=True, reason="rve/traction divides by the current frame volume without checking "
+                                       "its sign: an inverted frame gives |v| < 0 and a sign-flipped stress, "
+                                       "silently")
+def test_traction_reports_an_inverted_frame(tmp_path):
+    """Under det F = 1e-3 the S frame turns inside out (enclosed volume < 0); the fix should say so."""
+    from rvelab.engine import lammps_instance
+
+    rve = CrystalRVE(3, "S", ftol=1e-6, workdir=tmp_path)
+    log = tmp_path / "log.lammps"
+    rve.lmp.close()
+    rve.lmp = lammps_instance(log=str(log))
+    rve.lmp.commands_string(f"""
+        units metal
+        atom_style atomic
+        atom_modify map array
+        boundary s s s
+        read_data {tmp_path / 'rve.data'}
+        {rve.material.pair_commands()}
+        neighbor 1.0 bin
+        fix C all rve/traction frame {tmp_path / 'rve.frame'} penalty 1.0
+        fix_modify C energy yes
+        minimize 0 1e-6 10000 100000
+    """)
+    set_f(rve, ISOTROPIC)
+    refused = None
+    try:
+        rve.lmp.command("minimize 0 1e-6 1000 10000")
+    except Exception as exc:  # the wanted behaviour: an error naming the volume
+        refused = str(exc)
+    volume = rve_outputs(rve.lmp, "C").volume if refused is None else None
+    rve.close()
+    warned = [line for line in log.read_text().splitlines()
+              if line.startswith("WARNING") and "Fix C (rve/traction)" in line]
+    assert volume is not None and volume < 0  # what happens now: the frame is inverted ...
+    assert refused or warned  # ... and nothing says so
+
+
+def test_uniaxial_det_1e_3_stops_lammps_without_naming_F():
+    with relaxed("P") as rve:
+        set_f(rve, UNIAXIAL)
+        with pytest.raises(Exception, match="box size << cutoff"):
+            rve.lmp.command("run 0 post no")
+
+
+@pytest.mark.parametrize("f, word", [(ISOTROPIC, "smallest"), (UNIAXIAL, "smallest"),
+                                     (np.diag([3.0, 1.0, 1.0]), "largest")])
+def test_rvelab_refuses_it_with_a_clear_message(f, word):
+    with pytest.raises(StabilityError, match=rf"det F = .*the {word} principal stretch .* apply it in increments"):
+        check_deformation(f)
+    with CrystalRVE(2, "D") as rve:
+        with pytest.raises(StabilityError, match=r"CrystalRVE\(2, D\) at F = .*det F"):
+            rve.relax(f)
+
+
+def test_the_extreme_cases_of_the_other_tests_are_accepted():
+    shear = np.eye(3)
+    shear[0, 1] = 1.0
+    for f in (shear, 0.7 ** (1 / 3) * np.eye(3), np.diag([-1.0, -1.0, 1.0])):
+        check_deformation(f)
+    with pytest.raises(StabilityError, match="det F must be > 0"):
+        check_deformation(np.diag([-1.0, 1.0, 1.0]))
