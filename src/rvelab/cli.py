@@ -1,4 +1,5 @@
-"""Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``."""
+"""Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``,
+``rvelab run``, ``rvelab plot``, ``rvelab validate``."""
 
 import argparse
 import importlib.metadata as md
@@ -174,6 +175,13 @@ def cmd_plot(args):
     return 0
 
 
+def cmd_validate(args):
+    from rvelab.validate import run_validation
+
+    tables = run_validation(quick=args.quick, out=args.out)
+    return 0 if all(t.passed for t in tables) else 1
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -193,6 +201,10 @@ def main(argv=None):
     plot.add_argument("result", help="HDF5 result file of 'rvelab run'")
     plot.add_argument("--out", help="PNG file (default: next to the result)")
     plot.set_defaults(func=cmd_plot)
+    val = sub.add_parser("validate", help="compare with independent references; print tables, write CSV and plots")
+    val.add_argument("--quick", action="store_true", help="the small CI set (about a minute) instead of the full benchmark")
+    val.add_argument("--out", default="results/validation", help="directory for CSV tables, summary and plots")
+    val.set_defaults(func=cmd_validate)
     args = parser.parse_args(argv)
     try:
         return args.func(args)
