@@ -47,6 +47,7 @@ FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, 
   volume_now.assign(nrve, 0.0);
   for (int k = 0; k < nrve; k++) volume_now[k] = frame.rves[k].volume;
   volume_stale = 0;
+  volume_warned.assign(nrve, 0);
   gmat.assign(9 * nrve, 0.0);
 }
 
@@ -54,6 +55,14 @@ double FixRVETraction::current_volume(int k)
 {
   if (volume_stale) enclosed_volumes(xframe, volume_now);
   volume_stale = 0;
+  // a folded or inverted frame encloses no positive volume: say so (once, until it recovers)
+  const bool bad = !(volume_now[k] > 0.0);
+  if (bad && !volume_warned[k] && comm->me == 0)
+    error->warning(FLERR, "Fix {} (rve/traction): the frame surface of RVE {} encloses volume {:.6g} "
+                   "<= 0 (det F |V| = {:.6g}): the frame has folded or turned inside out, so its "
+                   "stress is not meaningful", id, k + 1, volume_now[k],
+                   det3(&fbar[9 * k]) * frame.rves[k].volume);
+  volume_warned[k] = bad;
   return volume_now[k];
 }
 

@@ -28,6 +28,7 @@ class FixRVETraction : public FixRVE {
   std::vector<double> volume_now;                  // volume enclosed by the frame surface per RVE
   int volume_stale;                                // 1 if volume_now is older than xframe
   std::vector<double> gmat;                        // G of this step per RVE, nrve x 9
+  std::vector<int> volume_warned;                  // 1 while RVE k's frame volume is <= 0 and said so
 
   void apply_constraint() override;
   void tally_outputs() override;

@@ -62,9 +62,6 @@ def test_isotropic_det_1e_3_is_accepted_and_meaningless():
         assert abs(o.volume - 1e-3 * volume) > 100 * 1e-3 * volume
 
 
-@pytest.mark.xfail(strict=True, reason="rve/traction divides by the current frame volume without checking "
-                                       "its sign: an inverted frame gives |v| < 0 and a sign-flipped stress, "
-                                       "silently")
 def test_traction_reports_an_inverted_frame(tmp_path):
     """Under det F = 1e-3 the S frame turns inside out (enclosed volume < 0); the fix should say so."""
     from rvelab.engine import lammps_instance
@@ -95,8 +92,9 @@ def test_traction_reports_an_inverted_frame(tmp_path):
     rve.close()
     warned = [line for line in log.read_text().splitlines()
               if line.startswith("WARNING") and "Fix C (rve/traction)" in line]
-    assert volume is not None and volume < 0  # what happens now: the frame is inverted ...
-    assert refused or warned  # ... and nothing says so
+    assert volume is not None and volume < 0  # the frame is inverted ...
+    assert refused or warned  # ... and the fix says so
+    assert "encloses volume" in (refused or warned[0])
 
 
 def test_uniaxial_det_1e_3_stops_lammps_without_naming_F():
