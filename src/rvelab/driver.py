@@ -194,7 +194,11 @@ def _instance(scene, c, data, frame, work, done):
         head = [f"units {sc['units']}", f"dimension {d}",
                 f"atom_style {'sphere' if granular else 'atomic'}", "atom_modify map array",
                 f"boundary s s {'p' if d == 2 else 's'}", f"read_data {data}"]
-        head += contact_commands(scene["contact"], scene.path) if granular else potential_commands(scene["potential"], scene.path)
+        if granular:
+            commands(lmp, head, where=where)
+            head = contact_commands(scene["contact"], scene.path, _mean_radius(lmp))
+        else:
+            head += potential_commands(scene["potential"], scene.path)
     head += [f"timestep {sc['timestep']!r}", f"neighbor {0.1 if granular else 0.3} bin",
              "neigh_modify every 1 delay 0 check yes"]
     fix = f"fix C all {STYLE[c]} frame {frame}"
@@ -236,6 +240,11 @@ def _instance(scene, c, data, frame, work, done):
                  "dump_modify rvelab_dump append yes"]
     commands(lmp, tail, where=where)
     return lmp
+
+
+def _mean_radius(lmp):
+    n = lmp.get_natoms()
+    return float(np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1), shape=(n,)).mean())
 
 
 def _relaxed_frame(lmp, frame, path):

@@ -2,9 +2,16 @@
 
 Contacts (``[contact]``) map onto ``pair_style granular``:
 
-* ``hertz`` (3D): ``hertz/material E damping nu`` with ``youngs_modulus`` E and
-  ``poisson`` nu, Mindlin tangential stiffness from them (``mindlin NULL``),
-  ``damping tsuji`` (a coefficient of restitution-like ``normal_damping``);
+* ``hertz`` (3D) with ``youngs_modulus`` E and ``poisson`` nu:
+  ``hertz/material E damping nu``, Mindlin tangential stiffness from them
+  (``mindlin NULL``), ``damping tsuji`` (a restitution-like ``normal_damping``);
+* ``hertz`` (3D) with ``normal_stiffness`` c_p and ``tangential_stiffness`` c_t
+  instead, the thesis's contact law (Box 8, 4.4, 5.1): normal force
+  P = c_p eps^(3/2) in the overlap eps, tangential T = c_t gamma. LAMMPS's
+  ``hertz k_n`` gives F = k_n sqrt(R_eff) delta^(3/2) with R_eff = r_i r_j /
+  (r_i + r_j), so k_n = c_p / sqrt(R_eff) of two spheres of the mean radius
+  (exact for equal spheres, within the radius spread otherwise), and
+  ``linear_history`` with k_t = c_t;
 * ``hooke`` (2D): ``hooke k_n eta_n`` with ``normal_stiffness`` k_n, tangential
   ``linear_history k_t x_gamma,t mu`` with ``tangential_stiffness`` k_t;
 * Coulomb friction mu = tan(``friction_angle``) in both.
@@ -21,11 +28,25 @@ from pathlib import Path
 from rvelab.errors import SetupError
 
 
-def contact_commands(contact, scene_path="<scene>"):
-    """``pair_style``/``pair_coeff`` lines for a ``[contact]`` section."""
+def contact_commands(contact, scene_path="<scene>", mean_radius=None):
+    """``pair_style``/``pair_coeff`` lines for a ``[contact]`` section.
+
+    ``mean_radius`` is needed for the thesis's Hertz constant (``normal_stiffness``
+    with ``model = "hertz"``).
+    """
     mu = math.tan(math.radians(contact["friction_angle"]))
     damp = float(contact["normal_damping"])
-    if contact["model"] == "hertz":
+    if contact["model"] == "hertz" and contact["normal_stiffness"] > 0:
+        if contact["youngs_modulus"]:
+            raise SetupError(f"scene {scene_path}: [contact] hertz takes either youngs_modulus (LAMMPS "
+                             f"hertz/material) or normal_stiffness c_p (the thesis's law), not both")
+        if not (contact["tangential_stiffness"] > 0 and mean_radius and mean_radius > 0):
+            raise SetupError(f"scene {scene_path}: [contact] hertz with normal_stiffness c_p needs "
+                             f"tangential_stiffness c_t > 0 (got {contact['tangential_stiffness']})")
+        kn = contact["normal_stiffness"] / math.sqrt(0.5 * mean_radius)
+        coeff = (f"hertz {kn!r} {damp!r} tangential linear_history "
+                 f"{float(contact['tangential_stiffness'])!r} {float(contact['tangential_damping'])!r} {mu!r}")
+    elif contact["model"] == "hertz":
         e, nu = contact["youngs_modulus"], contact["poisson"]
         if not (e > 0 and 0 <= nu < 0.5):
             raise SetupError(f"scene {scene_path}: [contact] hertz needs youngs_modulus > 0 and "
