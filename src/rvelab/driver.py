@@ -201,13 +201,6 @@ def _instance(scene, c, data, frame, work, done):
             head += potential_commands(scene["potential"], scene.path)
     head += [f"timestep {sc['timestep']!r}", f"neighbor {0.1 if granular else 0.3} bin",
              "neigh_modify every 1 delay 0 check yes"]
-    fix = f"fix C all {STYLE[c]} frame {frame}"
-    if cons[f"penalty_{c}"]:
-        fix += " penalty " + " ".join(repr(float(v)) for v in cons[f"penalty_{c}"])
-    if c == "D" and granular:
-        fix += f" rotate {cons['rotate_D']}"
-    if cons["inertia"]:
-        fix += " inertia yes"
     if not done and not granular:
         # the reference is the cluster relaxed free: D, P and S then start stress-free
         commands(lmp, head, where=where)
