@@ -5,8 +5,9 @@ P links, and a P state satisfies S's sum (x_q - O) (x) A_q = |V| F (the + faces
 are meshed as translates of the - faces). So the relaxed energies obey
 ``E_D(F) >= E_P(F) >= E_S(F)`` for every F, exactly for exact constraints; the
 penalties relax each constraint by about its penalty energy, which is the
-tolerance here. Reported as energy densities (E_K - E_K') / |V| per size, with
-the observed order of their decay in 1/n.
+tolerance here. The gaps at F = I, as energy densities (E_K - E_K') / |V|,
+must shrink with every size and decay at least like n^-0.5 (surface energy over
+volume would give n^-1).
 
 The incremental stiffnesses (C11, C44 of reference 3 for each constraint) are
 reported too. They are not bounded the same way: the three relaxed reference
@@ -21,13 +22,10 @@ import numpy as np
 from rvelab.validate.convergence import observed_order
 from rvelab.validate.elastic import rve_constants
 from rvelab.validate.report import Row, Table
-from rvelab.validate.study import LOAD_CASES
 
 MEV = 1e3
-
-
-def _energy_case_names():
-    return ["I"] + list(LOAD_CASES)
+#: the gaps must shrink at every size, at least like n^-MIN_DECAY
+MIN_DECAY = 0.5
 
 
 def run(study, quick=True):
@@ -37,18 +35,20 @@ def run(study, quick=True):
     gaps = {("D", "P"): [], ("P", "S"): []}
     for n in common:
         res = {k: study.get(k, n) for k in "DPS"}
+        bad = {k: r.unconverged() for k, r in res.items() if r.unconverged()}
+        if bad:
+            table.add(Row(f"n={n} relaxation", float("nan"), float("nan"), float("inf"), 0.0, False, "",
+                          "minimization stopped above ftol: " + "; ".join(f"{k} {', '.join(v)}" for k, v in bad.items())))
+            continue
         vol = res["D"].records["I"].volume
         for hi, lo in gaps:
-            worst = None
-            for case in _energy_case_names():
-                rh, rl = res[hi].records[case], res[lo].records[case]
-                if rh.slipped() or rl.slipped():
-                    continue
-                gap = rh.energy - rl.energy
-                allowance = rh.penalty_energy + rl.penalty_energy
-                if worst is None or gap - (-allowance) < worst[0] - (-worst[1]):
-                    worst = (gap, allowance, case)
-            gap, allowance, case = worst
+            # every relaxed state on the elastic branch; the one with the smallest margin is shown
+            margins = [(rh.energy - rl.energy + rh.penalty_energy + rl.penalty_energy,
+                        rh.energy - rl.energy, rh.penalty_energy + rl.penalty_energy, case)
+                       for case in res[hi].records
+                       for rh, rl in [(res[hi].records[case], res[lo].records[case])]
+                       if not (rh.slipped() or rl.slipped())]
+            _, gap, allowance, case = min(margins)
             table.add(Row.at_least(f"n={n}: E_{hi} - E_{lo} (smallest over F: {case})", gap, 0.0, allowance, "eV",
                                    "tolerance = penalty energies"))
             g0 = res[hi].records["I"].energy - res[lo].records["I"].energy
@@ -62,7 +62,11 @@ def run(study, quick=True):
         if len(rows) >= 2:
             ns, g = [r[0] for r in rows], [r[1] for r in rows]
             p = observed_order(ns, g)
-            table.add(Row.info(f"(E_{hi} - E_{lo})(F=I) / |V|: order of decay in 1/n ({ns[0]}..{ns[-1]})", p, 1.0, "",
-                               "gaps " + ", ".join(f"n={k}: {v * MEV:.4f} meV/Å^3" for k, v in rows)))
+            shrinking = bool(np.all(np.diff(g) < 0))
+            row = Row.at_least(f"(E_{hi} - E_{lo})(F=I) / |V|: order of decay in 1/n ({ns[0]}..{ns[-1]})", p,
+                               MIN_DECAY, 0.0, "", "gaps " + ", ".join(f"n={k}: {v * MEV:.4g}" for k, v in rows)
+                               + " meV/Å^3" + ("" if shrinking else "; NOT shrinking at every size"))
+            row.passed = row.passed and shrinking
+            table.add(row)
     table.wall = time.perf_counter() - t0
     return table, gaps

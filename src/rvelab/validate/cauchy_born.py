@@ -66,7 +66,7 @@ def errors(study):
                 res = study.get(kind, n)
                 ds = stress_change(res, case)
                 ref = reference_change(study.material, study.a0, res, case)
-                ok = res.records[case].converged and res.records["I"].converged
+                ok = not res.unconverged(["I", case])
                 rows.append((n, relative_error(ds, ref) if ok else float("inf"), res.records[case].slipped(), ds, ref))
             out[(kind, case)] = rows
     return out
@@ -78,7 +78,12 @@ def run(study, quick=True):
     errs = errors(study)
     for (kind, case), all_rows in errs.items():
         label = f"{kind} {case}"
-        rows = [r for r in all_rows if not r[2]]  # the sizes that stayed on the elastic branch
+        for r in all_rows:
+            if not np.isfinite(r[1]):
+                table.add(Row(f"{label}: n={r[0]} relaxation", float("nan"), float("nan"), float("inf"), 0.0,
+                              False, "", "minimization stopped above ftol: not compared"))
+        # the sizes that converged and stayed on the elastic branch
+        rows = [r for r in all_rows if not r[2] and np.isfinite(r[1])]
         bad = ", ".join(f"n={r[0]}: {r[2]}" for r in all_rows if r[2])
         note = f"rearranged atoms {bad}: those sizes not compared" if bad else ""
         if not rows:

@@ -35,6 +35,9 @@ PENALTY = {"D": 1e4, "P": 1e3, "S": 1.0}
 #: surface atoms hopping at the free edges under S); elastic relaxations of the fcc Cu RVEs stay below 0.06 Å.
 SLIP = 0.5
 
+#: restarts of a minimization that stops above ftol
+RESTARTS = 3
+
 
 @dataclass
 class Record:
@@ -150,8 +153,9 @@ class CrystalRVE:
         path from I and the results do not depend on the order of the calls),
         or from the current state mapped from the current F to the new one
         (``from_reference=False``, a load path in steps). A minimization that
-        stops above ``ftol`` raises :class:`ConvergenceError`, or with
-        ``strict=False`` returns its record with ``converged = False``. With
+        stops above ``ftol`` is restarted up to :data:`RESTARTS` times; then it
+        raises :class:`ConvergenceError`, or with ``strict=False`` returns its
+        record with ``converged = False``. With
         ``check=True`` an F beyond :func:`rvelab.stability.check_deformation`'s
         limits is refused before it reaches the fix.
         """
@@ -164,10 +168,15 @@ class CrystalRVE:
             # back to F = I (the remap happens at this run 0), then the saved relaxed reference
             commands(self.lmp, ["fix_modify C F 1 0 0 0 1 0 0 0 1", "run 0 post no"], where=where)
             self.lmp.scatter_atoms("x", 1, 3, np.ctypeslib.as_ctypes(self._x_ref.ravel()))
-        commands(self.lmp, ["fix_modify C F " + " ".join(repr(float(v)) for v in F.ravel()),
-                            f"minimize 0 {self.ftol!r} {self.maxiter} {10 * self.maxiter}"], where=where)
+        commands(self.lmp, "fix_modify C F " + " ".join(repr(float(v)) for v in F.ravel()), where=where)
+        for _ in range(RESTARTS + 1):
+            # CG's line search can stall above ftol (large RVEs, stiff penalties); a restart
+            # from the current state resumes it
+            commands(self.lmp, f"minimize 0 {self.ftol!r} {self.maxiter} {10 * self.maxiter}", where=where)
+            fnorm = float(self.lmp.get_thermo("fnorm"))
+            if fnorm <= self.ftol:
+                break
         its = self.lmp.extract_global("ntimestep") - s0
-        fnorm = float(self.lmp.get_thermo("fnorm"))
         if fnorm > self.ftol and strict:
             raise ConvergenceError(f"{where}: minimizer stopped after {its} iterations at force "
                                    f"norm {fnorm:.3e} eV/Å > ftol {self.ftol:.1e}")

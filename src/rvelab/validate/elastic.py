@@ -59,7 +59,14 @@ def run(study, quick=True, kind="P", box=None):
     published = np.array([m.c11, m.c12, m.c44])
     for name, b, p in zip(NAMES, box, published):
         table.add(Row.compare(f"{name}: LAMMPS periodic box vs published", b, p, PUBLISHED_TOL, "GPa"))
-    sizes = study.sizes(kind)
+    sizes = []
+    for n in study.sizes(kind):
+        bad = study.get(kind, n).unconverged(["I", "e11+", "e11-", "g12+", "g12-"])
+        if bad:
+            table.add(Row(f"RVE {kind} n={n} relaxation", float("nan"), float("nan"), float("inf"), 0.0, False,
+                          "", f"minimization stopped above ftol at {', '.join(bad)}: not compared"))
+        else:
+            sizes.append(n)
     consts = {n: rve_constants(study.get(kind, n)) for n in sizes}
     for n in sizes:
         for name, c, b in zip(NAMES, consts[n], box):

@@ -47,10 +47,10 @@ class Row:
 
     @classmethod
     def at_least(cls, quantity, value, bound, tolerance=0.0, unit="", note=""):
-        """Passes when value >= bound - tolerance (error = bound - value, positive when violated)."""
-        err = bound - value
-        ok = bool(math.isfinite(value) and err <= tolerance)
-        return cls(quantity, float(value), float(bound), float(err), float(tolerance), ok, unit, note)
+        """A bound: passes when value >= bound - tolerance (no relative error is shown)."""
+        ok = bool(math.isfinite(value) and bound - value <= tolerance)
+        return cls(quantity, float(value), float(bound), float("nan"), float(tolerance), ok, unit,
+                   note or f"bound: value >= {bound:g} - tolerance")
 
     @classmethod
     def info(cls, quantity, value, reference=float("nan"), unit="", note=""):

@@ -1,6 +1,7 @@
 """``rvelab validate``: run the references, print their tables, write CSV and plots."""
 
 import json
+import pickle
 import time
 from pathlib import Path
 
@@ -17,7 +18,7 @@ SIZES = {
 }
 
 
-def run_validation(quick=True, out=None, log=print, sizes=None):
+def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
     """Run every reference; returns the list of :class:`~rvelab.validate.report.Table`.
 
     Parameters
@@ -30,6 +31,9 @@ def run_validation(quick=True, out=None, log=print, sizes=None):
         Where progress and tables go (default ``print``).
     sizes : dict, optional
         Override the RVE sizes per constraint.
+    study : path, optional
+        A ``study.pkl`` written by an earlier run (``out/study.pkl``): its relaxed
+        RVE states are used instead of relaxing them again.
     """
     t_start = time.perf_counter()
     out = Path(out) if out else None
@@ -56,9 +60,18 @@ def run_validation(quick=True, out=None, log=print, sizes=None):
     lattice.wall = time.perf_counter() - t0
     done(lattice)
 
-    sizes = sizes or SIZES[quick]
-    log(f"crystal RVE study ({'quick' if quick else 'full'}): sizes {sizes}")
-    study = run_study(material, a0, sizes, log=log)
+    if study is None:
+        sizes = sizes or SIZES[quick]
+        log(f"crystal RVE study ({'quick' if quick else 'full'}): sizes {sizes}")
+        study = run_study(material, a0, sizes, log=log)
+        if out:
+            with open(out / "study.pkl", "wb") as fh:
+                pickle.dump(study, fh)
+    else:
+        with open(study, "rb") as fh:
+            study = pickle.load(fh)
+        sizes = {k: study.sizes(k) for k in study.results}
+        log(f"crystal RVE study read back: sizes {sizes}")
     log(f"  study: {study.wall:.1f} s")
     log("")
     cb, errs = cauchy_born.run(study, quick)

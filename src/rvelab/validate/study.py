@@ -56,6 +56,11 @@ class SizeResult:
     records: dict = field(default_factory=dict)
     wall: float = 0.0
 
+    def unconverged(self, cases=None):
+        """Names of the load cases (of ``cases``, default all) whose minimization stopped above ftol."""
+        names = self.records if cases is None else cases
+        return [k for k in names if not self.records[k].converged]
+
 
 @dataclass
 class CrystalStudy:
