@@ -45,9 +45,11 @@ def fix_vector(lmp, fix_id, n=NOUT):
     return np.array([lmp.extract_fix(fix_id, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i) for i in range(n)])
 
 
-def rve_outputs(lmp, fix_id):
-    """:class:`RVEOutputs` of the first RVE of fix ``fix_id``."""
-    return RVEOutputs.from_row(fix_vector(lmp, fix_id))
+def rve_outputs(lmp, fix_id, rve=0):
+    """:class:`RVEOutputs` of RVE ``rve`` (0-based) of fix ``fix_id``, read in one library call."""
+    from rvelab.library import output_array
+
+    return RVEOutputs.from_row(output_array(lmp, fix_id)[rve])
 
 
 def to_pressure_units(lmp, stress):

@@ -23,6 +23,7 @@ from rvelab.errors import ConvergenceError, SetupError
 from rvelab.outputs import rve_outputs
 from rvelab.stability import check_deformation
 from rvelab.validate.materials import CU_MISHIN
+from rvelab.validate.instance import OwnsLammps
 
 STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 
@@ -61,7 +62,7 @@ class Record:
         return int(np.count_nonzero(self.nonaffine > threshold)) if self.nonaffine is not None else 0
 
 
-class CrystalRVE:
+class CrystalRVE(OwnsLammps):
     """fcc crystal RVE of ``n``^3 cells under constraint ``kind`` (``"D"``, ``"P"`` or ``"S"``).
 
     Parameters
@@ -189,14 +190,3 @@ class CrystalRVE:
                       residual=o.residual, energy=float(self.lmp.get_thermo("pe")), penalty_energy=o.energy,
                       iterations=int(its), fnorm=fnorm, wall=time.perf_counter() - t0,
                       nonaffine=np.linalg.norm(x - affine, axis=1), converged=fnorm <= self.ftol)
-
-    def close(self):
-        if self.lmp is not None:
-            self.lmp.close()
-            self.lmp = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()

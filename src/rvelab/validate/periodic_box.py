@@ -13,9 +13,10 @@ import numpy as np
 from rvelab.engine import commands, lammps_instance
 from rvelab.errors import ConvergenceError
 from rvelab.outputs import stress_from_pressure
+from rvelab.validate.instance import OwnsLammps
 
 
-class PeriodicBox:
+class PeriodicBox(OwnsLammps):
     """``cells``^3 fcc unit cells of ``material`` in a periodic LAMMPS box (metal units)."""
 
     def __init__(self, material, cells=4, a=None):
@@ -90,17 +91,6 @@ class PeriodicBox:
         gp, gm = self.strained_stress("xy", strain), self.strained_stress("xy", -strain)
         c44 = (gp[0, 1] - gm[0, 1]) / (2 * strain)
         return float(c11), float(c12), float(c44)
-
-    def close(self):
-        if self.lmp is not None:
-            self.lmp.close()
-            self.lmp = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def equilibrium_lattice(material, cells=4):
