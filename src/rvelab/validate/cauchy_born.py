@@ -125,5 +125,21 @@ def run(study, quick=True):
         cells = [(f"{by_n[n][1]:8.4f}" + ("*" if by_n[n][2] else " ")) if n in by_n else "       -" for n in sizes]
         table.notes.append(f"{kind} {case:16s} " + " ".join(cells))
     table.notes.append("* = atoms rearranged (not on the elastic branch); error = max|ds - ds_CB| / max|ds_CB|")
+    # how the interior follows the frame: uniaxial case, strain of the interior atoms (> a from the faces)
+    # over the strain of the frame's mean deformation, along the load (11) and across it (22, in %)
+    table.notes.append("interior strain in the uniaxial case: e11_core / e11_frame, and e22_core (%) where the "
+                       "frame's mean e22 is 0")
+    table.notes.append(f"{'n':18s} " + " ".join(f"{n:>16d}" for n in sizes))
+    for kind in study.results:
+        cells = []
+        for n in sizes:
+            if n not in study.results[kind] or n < 4:  # n < 4: no atom farther than a from the faces
+                cells.append(f"{'-':>16s}")
+                continue
+            r, r0 = study.get(kind, n).records["uniaxial 1%"], study.get(kind, n).records["I"]
+            frame = r.F_frame @ np.linalg.inv(r0.F_frame) - np.eye(3)
+            core = r.F_core - np.eye(3)
+            cells.append(f"{core[0, 0] / frame[0, 0]:7.4f} {100 * core[1, 1]:+8.4f}")
+        table.notes.append(f"{kind} {'':16s} " + " ".join(cells))
     table.wall = study.wall
     return table, errs

@@ -55,6 +55,7 @@ class Record:
     wall: float  # seconds
     nonaffine: np.ndarray = None  # (N,) distance of each atom from O + F (x_ref - O), Å
     converged: bool = True  # the minimizer reached ftol
+    F_core: np.ndarray = None  # (3, 3) least-squares deformation of the interior atoms from the relaxed reference
 
     def slipped(self, threshold=SLIP):
         """Number of atoms farther than ``threshold`` (Å) from the affine image of the relaxed reference."""
@@ -108,6 +109,10 @@ class CrystalRVE:
         self._area = np.asarray(fr.area)
         self._origin = np.asarray(fr.rves[0].origin)
         self._volume0 = float(fr.rves[0].volume)
+        X = self.rve.positions
+        lo, hi = X.min(axis=0), X.max(axis=0)
+        # interior: farther than one lattice constant from every face
+        self._core = np.all((X > lo + 1.01 * self.a) & (X < hi - 1.01 * self.a), axis=1)
         self.lmp = lammps_instance(threads=threads)
         commands(self.lmp, f"""
             units metal
@@ -143,6 +148,14 @@ class CrystalRVE:
     def _frame_F(self, x):
         x = x[self._frame_idx] - self._origin
         return x.T @ self._area / self._volume0
+
+    def _core_F(self, x):
+        """Least-squares F of x = c + F x_ref over the interior atoms (identity without an interior)."""
+        if self._core.sum() < 4:
+            return np.eye(3)
+        xr = self._x_ref[self._core]
+        sol, *_ = np.linalg.lstsq(np.c_[xr, np.ones(len(xr))], x[self._core], rcond=None)
+        return sol[:3].T
 
     def relax(self, F, from_reference=True, strict=True, check=True):
         """Set F, minimise, and return the :class:`Record` of the relaxed state.
@@ -185,7 +198,7 @@ class CrystalRVE:
         if self._x_ref is None:
             self._x_ref = x
         affine = self._origin + (self._x_ref - self._origin) @ F.T
-        return Record(F=F.copy(), sigma=o.sigma.copy(), F_frame=self._frame_F(x), volume=o.volume,
+        return Record(F_core=self._core_F(x), F=F.copy(), sigma=o.sigma.copy(), F_frame=self._frame_F(x), volume=o.volume,
                       residual=o.residual, energy=float(self.lmp.get_thermo("pe")), penalty_energy=o.energy,
                       iterations=int(its), fnorm=fnorm, wall=time.perf_counter() - t0,
                       nonaffine=np.linalg.norm(x - affine, axis=1), converged=fnorm <= self.ftol)
