@@ -89,14 +89,13 @@ def test_traction_reports_an_inverted_frame(tmp_path):
     refused = None
     try:
         rve.lmp.command("minimize 0 1e-6 1000 10000")
+        volume = rve_outputs(rve.lmp, "C").volume  # now: negative, the frame inverted
     except Exception as exc:  # the wanted behaviour: an error naming the volume
-        refused = str(exc)
-    volume = rve_outputs(rve.lmp, "C").volume if refused is None else None
+        refused, volume = str(exc), None
     rve.close()
     warned = [line for line in log.read_text().splitlines()
-              if line.startswith("WARNING") and "Fix C (rve/traction)" in line]
-    assert volume is not None and volume < 0  # what happens now: the frame is inverted ...
-    assert refused or warned  # ... and nothing says so
+              if line.startswith("WARNING") and "Fix C (rve/traction)" in line and "volume" in line]
+    assert (refused and "volume" in refused) or warned, f"frame volume {volume} went unreported"
 
 
 def test_uniaxial_det_1e_3_stops_lammps_without_naming_F():

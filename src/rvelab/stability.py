@@ -93,11 +93,6 @@ def check_hertz_timestep(dt, speed, E_eff, R_eff, m_eff, margin=1.0):
                           f"overlap {d:.6g})", margin)
 
 
-def principal_stretches(F):
-    """Singular values of F (the principal stretches), ascending."""
-    return np.linalg.svd(np.asarray(F, dtype=float), compute_uv=False)[::-1]
-
-
 def check_deformation(F, min_stretch=0.5, max_stretch=2.0, where="F"):
     """Refuse a deformation gradient that no RVE can be driven to in one step.
 
@@ -108,7 +103,7 @@ def check_deformation(F, min_stretch=0.5, max_stretch=2.0, where="F"):
     zero, and the relaxation from such a state says nothing. Drive such
     deformations in increments instead.
 
-    Returns the principal stretches; raises :class:`StabilityError` naming
+    Returns the principal stretches (ascending); raises :class:`StabilityError` naming
     det F, the offending stretch and its direction.
     """
     F = np.asarray(F, dtype=float)

@@ -100,10 +100,11 @@ class Table:
                "| quantity | rvelab | reference | rel. error | tolerance | pass |", "|---|---|---|---|---|---|"]
         for r in self.rows:
             status = "info" if math.isnan(r.tolerance) else ("yes" if r.passed else "**no**")
-            q = f"{r.quantity} [{r.unit}]" if r.unit else r.quantity
+            q = (f"{r.quantity} [{r.unit}]" if r.unit else r.quantity).replace("|", "\\|")
             out.append(f"| {q} | {_num(r.value)} | {_num(r.reference)} | {_num(r.error, 2)} | "
                        f"{_num(r.tolerance, 2)} | {status} |")
-        out += [""] + [f"{n}" for n in self.notes]
+        if self.notes:
+            out += ["", "```text"] + list(self.notes) + ["```"]
         return "\n".join(out)
 
     def write_csv(self, path):
