@@ -12,7 +12,6 @@ weakens the patch (the intact patch peaks at a larger stretch).
 """
 
 import numpy as np
-import pytest
 from scipy.optimize import minimize_scalar
 from scipy.spatial import cKDTree
 

@@ -37,8 +37,9 @@ def run(study, quick=True):
         res = {k: study.get(k, n) for k in "DPS"}
         bad = {k: r.unconverged() for k, r in res.items() if r.unconverged()}
         if bad:
+            what = "; ".join(f"{k} {', '.join(v)}" for k, v in bad.items())
             table.add(Row(f"n={n} relaxation", float("nan"), float("nan"), float("inf"), 0.0, False, "",
-                          "minimization stopped above ftol: " + "; ".join(f"{k} {', '.join(v)}" for k, v in bad.items())))
+                          f"minimization stopped above ftol: {what}"))
             continue
         vol = res["D"].records["I"].volume
         for hi, lo in gaps:

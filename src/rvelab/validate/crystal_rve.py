@@ -198,10 +198,11 @@ class CrystalRVE:
         if self._x_ref is None:
             self._x_ref = x
         affine = self._origin + (self._x_ref - self._origin) @ F.T
-        return Record(F_core=self._core_F(x), F=F.copy(), sigma=o.sigma.copy(), F_frame=self._frame_F(x), volume=o.volume,
+        return Record(F=F.copy(), sigma=o.sigma.copy(), F_frame=self._frame_F(x), volume=o.volume,
                       residual=o.residual, energy=float(self.lmp.get_thermo("pe")), penalty_energy=o.energy,
                       iterations=int(its), fnorm=fnorm, wall=time.perf_counter() - t0,
-                      nonaffine=np.linalg.norm(x - affine, axis=1), converged=fnorm <= self.ftol)
+                      nonaffine=np.linalg.norm(x - affine, axis=1), converged=fnorm <= self.ftol,
+                      F_core=self._core_F(x))
 
     def close(self):
         if self.lmp is not None:

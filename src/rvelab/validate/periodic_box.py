@@ -8,8 +8,6 @@ fcc needs no internal relaxation under homogeneous strain (every atom is a
 centre of inversion); the force norm after each strain is checked anyway.
 """
 
-import numpy as np
-
 from rvelab.engine import commands, lammps_instance
 from rvelab.errors import ConvergenceError
 from rvelab.outputs import stress_from_pressure
@@ -57,7 +55,8 @@ class PeriodicBox:
         commands(self.lmp, "run 0 post no", where="periodic box")
         fnorm = float(self.lmp.get_thermo("fnorm"))
         if fnorm > 1e-8:
-            raise ConvergenceError(f"periodic box: atoms not in equilibrium after the strain (force norm {fnorm:.2e} eV/Å)")
+            raise ConvergenceError("periodic box: atoms not in equilibrium after the strain "
+                                   f"(force norm {fnorm:.2e} eV/Å)")
         return stress_from_pressure(self.lmp, [self.lmp.extract_compute("W", 0, 1)[i] for i in range(6)])
 
     def strained_stress(self, component, strain):

@@ -55,7 +55,8 @@ class Row:
     @classmethod
     def info(cls, quantity, value, reference=float("nan"), unit="", note=""):
         """A measured number without a pass criterion (always passes, shown as 'info')."""
-        err = abs(value - reference) / abs(reference) if reference not in (0, 0.0) and math.isfinite(reference) else float("nan")
+        finite = math.isfinite(reference) and reference != 0
+        err = abs(value - reference) / abs(reference) if finite else float("nan")
         return cls(quantity, float(value), float(reference), err, float("nan"), True, unit, note or "info")
 
 
