@@ -55,7 +55,8 @@ class Row:
     @classmethod
     def info(cls, quantity, value, reference=float("nan"), unit="", note=""):
         """A measured number without a pass criterion (always passes, shown as 'info')."""
-        err = abs(value - reference) / abs(reference) if reference not in (0, 0.0) and math.isfinite(reference) else float("nan")
+        finite = math.isfinite(reference) and reference != 0
+        err = abs(value - reference) / abs(reference) if finite else float("nan")
         return cls(quantity, float(value), float(reference), err, float("nan"), True, unit, note or "info")
 
 
@@ -100,10 +101,11 @@ class Table:
                "| quantity | rvelab | reference | rel. error | tolerance | pass |", "|---|---|---|---|---|---|"]
         for r in self.rows:
             status = "info" if math.isnan(r.tolerance) else ("yes" if r.passed else "**no**")
-            q = f"{r.quantity} [{r.unit}]" if r.unit else r.quantity
+            q = (f"{r.quantity} [{r.unit}]" if r.unit else r.quantity).replace("|", "\\|")
             out.append(f"| {q} | {_num(r.value)} | {_num(r.reference)} | {_num(r.error, 2)} | "
                        f"{_num(r.tolerance, 2)} | {status} |")
-        out += [""] + [f"{n}" for n in self.notes]
+        if self.notes:
+            out += ["", "```text"] + list(self.notes) + ["```"]
         return "\n".join(out)
 
     def write_csv(self, path):
