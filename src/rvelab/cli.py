@@ -154,24 +154,58 @@ def cmd_run(args):
 
     scene = load_scene(args.scene)
     out = args.out or f"results/{scene.name}.h5"
+    progress = lambda line: print(line, flush=True)  # noqa: E731
+    if scene.kind == "fe2":
+        from rvelab.fe2.solver import Interrupted as FE2Interrupted, run_fe2
+
+        rank0 = _mpi_rank() == 0
+        if rank0:
+            Path(out).parent.mkdir(parents=True, exist_ok=True)
+        try:
+            run_fe2(scene, out, resume=args.resume, progress=progress)
+        except FE2Interrupted as err:
+            print(err, file=sys.stderr)
+            return 130
+        if rank0 and not args.no_plot:
+            print(f"plot: {_plot(out)}")
+        if rank0:
+            print(f"results: {out}")
+        return 0
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     try:
-        run_scene(scene, out, resume=args.resume, progress=lambda line: print(line, flush=True))
+        run_scene(scene, out, resume=args.resume, progress=progress)
     except Interrupted as err:
         print(err, file=sys.stderr)
         return 130
     if not args.no_plot:
-        from rvelab.plot import plot_result
-
-        print(f"plot: {plot_result(out)}")
+        print(f"plot: {_plot(out)}")
     print(f"results: {out}")
     return 0
 
 
-def cmd_plot(args):
+def _mpi_rank():
+    import os
+
+    return int(os.environ.get("PMI_RANK", os.environ.get("OMPI_COMM_WORLD_RANK", "0")))
+
+
+def _plot(result, png=None):
+    """The overview of a result file: an FE² run or a scene's D/P/S groups."""
+    import h5py
+
+    with h5py.File(result, "r") as h5:
+        kind = h5.attrs.get("kind", "")
+    if kind == "fe2":
+        from rvelab.fe2.plot import plot_fe2
+
+        return plot_fe2(result, png)
     from rvelab.plot import plot_result
 
-    print(plot_result(args.result, args.out))
+    return plot_result(result, png)
+
+
+def cmd_plot(args):
+    print(_plot(args.result, args.out))
     return 0
 
 

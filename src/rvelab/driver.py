@@ -139,12 +139,12 @@ def _prepare_rve(scene, work, resume):
     data, frame, summary = work / "rve.data", work / "rve.frame", work / "summary.json"
     if resume and data.exists() and frame.exists() and summary.exists():
         return data, frame, json.loads(summary.read_text())["dimension"]
-    rve = _build(scene)
+    rve = build_rve(scene)
     rve.write(work)
     return data, frame, rve.dimension
 
 
-def _build(scene):
+def build_rve(scene):
     from rvelab import build
 
     b, seed = scene["build"], scene["scene"]["seed"]

@@ -61,6 +61,20 @@ class ResultFile:
             ds[-1] = value
         self._h5.flush()
 
+    def truncate(self, group, rows):
+        """Keep only the first ``rows`` steps of ``group`` (a resumed run drops steps past its checkpoint)."""
+        if group not in self._h5:
+            return
+        for ds in self._h5[group].values():
+            if isinstance(ds, h5py.Dataset) and ds.shape and ds.shape[0] > rows:
+                ds.resize(rows, axis=0)
+        self._h5.flush()
+
+    @property
+    def h5(self):
+        """The open :class:`h5py.File`, for whole-group writes (checkpoints)."""
+        return self._h5
+
     def close(self):
         self._h5.close()
 

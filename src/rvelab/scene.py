@@ -105,6 +105,41 @@ SCHEMA = {
     },
     "output": {
         "dump_every": (int, 0),  # 0: no trajectory dump
+        "rve_snapshots": (int, 4),  # fe2: RVEs whose particle positions are stored every load step
+    },
+    # FE² scenes (rvelab.fe2): the RVE at every macro sampling point, the macro problem, the coupling
+    "micro": {
+        "jam_strain": ((int, float), 0.02),  # isotropic compression that jams the reference RVE
+        "alpha": ((int, float), 10.0),  # fix rve/relax damping, 1/time
+        "tol": ((int, float), 1e-4),  # E_kin / E_kin,max per RVE
+        "chunk": (int, 50),
+        "max_steps": (int, 20000),
+        "penalty": (list, []),
+        "rves_per_instance": (int, 16),
+    },
+    "macro": {
+        "problem": (str, REQUIRED),  # patch | square | biaxial
+        "width": ((int, float), 1.0),
+        "height": ((int, float), 1.0),
+        "nx": (int, 2),
+        "ny": (int, 2),
+        "element": (str, "P1"),  # P1 | P2
+        "F": (list, []),  # patch: [F11, F12, F21, F22]
+        "displacement": ((int, float), 0.0),  # top nodes, vertical (negative: compression)
+        "pressure": ((int, float), 0.0),  # lateral confining pressure (positive: compressive)
+        "load_steps": (int, REQUIRED),
+        "pressure_steps": (int, 0),  # steps over which the pressure is ramped up
+        "density": ((int, float), 100.0),  # fictitious macro density
+        "alpha0": ((int, float), 2.0),
+        "dt_max": ((int, float), 5e-3),
+        "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max
+        "min_iterations": (int, 10),
+        "max_iterations": (int, 20000),
+        "damping": (str, "underwood"),  # underwood | thesis
+    },
+    "coupling": {
+        "scheme": (str, "staggered"),  # nested (thesis: relax every RVE at every macro step) | staggered
+        "micro_steps": (int, 10),  # staggered: micro steps per macro iteration
     },
 }
 
@@ -113,6 +148,8 @@ KIND_SECTIONS = {
                  "allowed": {"output"}},
     "atomistic": {"required": {"scene", "build", "potential", "constraints", "load"},
                   "allowed": {"md", "static", "output"}},
+    "fe2": {"required": {"scene", "build", "contact", "micro", "macro"},
+            "allowed": {"coupling", "output"}},
 }
 
 
@@ -217,6 +254,9 @@ def _check_values(s, path):
     sc = s["scene"]
     if not sc["timestep"] > 0:
         _fail(path, f"[scene] timestep must be > 0, got {sc['timestep']}")
+    if sc["kind"] == "fe2":
+        _check_fe2(s, path)
+        return
     runs = s["constraints"]["run"]
     if not runs or any(c not in ("D", "P", "S") for c in runs) or len(set(runs)) != len(runs):
         _fail(path, f"[constraints] run must list distinct constraints among D, P, S, got {runs}")
@@ -248,3 +288,10 @@ def _check_values(s, path):
     if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "table"):
         _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth or table, "
                     f"got {s['load']['path']!r}")
+
+
+def _check_fe2(s, path):
+    """Values of an FE² scene: a 2D granular RVE under P on a plane-strain macro mesh."""
+    from rvelab.fe2.scene import check
+
+    check(s, lambda msg: _fail(path, msg))

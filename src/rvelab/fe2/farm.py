@@ -1,0 +1,281 @@
+"""The micro scale of an FE² run: one periodic granular RVE per macro sampling point.
+
+The K RVEs are islands (:func:`rvelab.builders.islands.islands`) in a few
+LAMMPS instances of ``per_instance`` RVEs each; one ``fix rve/periodic``
+drives all RVEs of an instance, each with its own F (``rvelab.library``: one
+call sets K deformation gradients, one reads K stresses). Instances are
+split over the MPI ranks in contiguous blocks; each rank advances its own and
+the first Piola-Kirchhoff stresses of all K are gathered on every rank. An
+RVE's history (contacts, tangential springs, friction) lives in its instance
+and persists across macro iterations and load steps.
+
+Because an instance computes the same thing whichever rank owns it, the
+results do not depend on the number of ranks as long as ``per_instance`` is
+fixed (a run on 1 and on 2 ranks agree to the last bit). Relaxation is
+``fix rve/relax`` (central differences with implicit mass-proportional
+damping); each RVE's kinetic energy (translation and rotation) is summed per
+island, so convergence is judged per RVE: E_kin / E_kin,max <= tol, the
+maximum taken over the current relaxation.
+"""
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rvelab.engine import commands, lammps_instance
+from rvelab.errors import SetupError
+from rvelab.library import output_array, set_F
+from rvelab.outputs import OPK1
+
+FIX, RELAX = "rvelab_P", "rvelab_relax"
+
+
+@dataclass
+class MicroSettings:
+    """How an RVE is integrated and relaxed (the ``[micro]`` section of an FE² scene)."""
+
+    timestep: float
+    alpha: float  # fix rve/relax damping (1/time)
+    tol: float  # E_kin / E_kin,max per RVE
+    chunk: int  # steps between kinetic-energy checks
+    max_steps: int  # per relaxation
+    contact: list  # pair_style / pair_coeff lines
+    penalty: tuple = ()
+
+
+def instance_groups(count, per_instance):
+    """Contiguous index ranges of the RVEs of every instance."""
+    if per_instance <= 0:
+        raise SetupError(f"fe2 farm: rves_per_instance must be >= 1, got {per_instance}")
+    return [np.arange(s, min(s + per_instance, count)) for s in range(0, count, per_instance)]
+
+
+def owned(groups, rank, size):
+    """Indices of the instances owned by ``rank``: contiguous blocks."""
+    return list(np.array_split(np.arange(len(groups)), size)[rank])
+
+
+class RVEFarm:
+    """K copies of ``rve`` (a jammed reference RVE) under one periodic fix per instance.
+
+    Parameters
+    ----------
+    rve : rvelab.builders.rve.RVE
+        The reference RVE (F = 1), one RVE in its frame, 2D discs.
+    count : int
+        Number of RVEs K (one per macro sampling point).
+    micro : MicroSettings
+    work : Path
+        Directory for the instances' data and frame files.
+    comm : communicator (:func:`rvelab.fe2.comm.world`)
+    per_instance : int
+        RVEs per LAMMPS instance.
+    restart : list of bytes or None
+        Restart files of this farm's instances (all K), to continue a checkpoint.
+    prefix : str
+        Name of the instances' subdirectories of ``work``.
+    """
+
+    def __init__(self, rve, count, micro, work, comm, per_instance, restart=None, prefix="instance"):
+        from rvelab.builders.islands import islands
+
+        self.count, self.micro, self.comm = int(count), micro, comm
+        self.natoms = rve.natoms
+        self.groups = instance_groups(self.count, int(per_instance))
+        self.mine = owned(self.groups, comm.rank, comm.size)
+        self.work, self.prefix = Path(work), prefix
+        r = np.asarray(rve.radii)
+        # islands grow with F: leave half an RVE plus two contact ranges between them
+        size = np.ptp(np.asarray(rve.positions)[:, :2], axis=0).max()
+        self.gap = 0.5 * size + 4 * r.max()
+        self.instances = {}
+        for g in self.mine:
+            where = self.work / f"{prefix}-{g}"
+            if restart is None or not (where / "rve.frame").exists():
+                islands(rve, len(self.groups[g]), self.gap).write(where)
+            if restart is None:
+                lmp = self._start(g, where / "rve.data", where / "rve.frame")
+            else:
+                lmp = self._resume(g, restart[g], where / "rve.frame")
+            self.instances[g] = lmp
+        self.kinetic_max = np.zeros(self.count)
+        self.last_P = None
+
+    # -- instances ------------------------------------------------------------------
+    def _setup_lines(self, frame):
+        m = self.micro
+        fix = f"fix {FIX} all rve/periodic frame {frame}"
+        if m.penalty:
+            fix += " penalty " + " ".join(repr(float(v)) for v in m.penalty)
+        return [f"timestep {m.timestep!r}", "neighbor 0.1 bin", "neigh_modify every 1 delay 0 check yes",
+                fix, f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}", "fix rvelab_2d all enforce2d",
+                "compute rvelab_ke all ke/atom", "compute rvelab_erot all erotate/sphere/atom"]
+
+    def _head(self):
+        return ["units lj", "dimension 2", "atom_style sphere", "atom_modify map array",
+                "boundary s s p", "comm_modify vel yes"]
+
+    def _instance(self):
+        comm = None
+        if self.comm.size > 1:
+            from mpi4py import MPI
+
+            comm = MPI.COMM_SELF
+        return lammps_instance(comm=comm)
+
+    def _start(self, g, data, frame):
+        lmp = self._instance()
+        where = f"fe2 farm, instance {g}"
+        commands(lmp, self._head() + [f"read_data {data}"] + self.micro.contact, where=where)
+        commands(lmp, self._setup_lines(frame), where=where)
+        return lmp
+
+    def _resume(self, g, blob, frame):
+        lmp = self._instance()
+        where = f"fe2 farm, instance {g} (from checkpoint)"
+        with tempfile.TemporaryDirectory(dir=self.work) as tmp:
+            path = Path(tmp) / "instance.restart"
+            path.write_bytes(blob)
+            # a granular pair style and its contact history come back from the restart file
+            commands(lmp, [f"read_restart {path}", "comm_modify vel yes"], where=where)
+        commands(lmp, self._setup_lines(frame), where=where)
+        return lmp
+
+    def close(self):
+        for lmp in self.instances.values():
+            lmp.close()
+        self.instances = {}
+
+    # -- F in, P out ----------------------------------------------------------------
+    def set_F(self, F):
+        """Deformation gradients (K, 3, 3) of all RVEs; take effect with the next steps."""
+        F = np.asarray(F, dtype=float)
+        if F.shape != (self.count, 3, 3):
+            raise SetupError(f"fe2 farm: F must have shape ({self.count}, 3, 3), got {F.shape}")
+        for g, lmp in self.instances.items():
+            set_F(lmp, FIX, F[self.groups[g]])
+
+    def first_piola(self):
+        """P (K, 3, 3) of every RVE, the same on all ranks."""
+        mine = {g: output_array(lmp, FIX)[:, OPK1:OPK1 + 9].reshape(-1, 3, 3)
+                for g, lmp in self.instances.items()}
+        out = np.empty((self.count, 3, 3))
+        for part in self.comm.allgather(mine):
+            for g, p in part.items():
+                out[self.groups[g]] = p
+        self.last_P = out
+        return out
+
+    def outputs(self):
+        """All 22 outputs (K, 22) of every RVE (columns of :mod:`rvelab.outputs`)."""
+        mine = {g: output_array(lmp, FIX) for g, lmp in self.instances.items()}
+        out = None
+        for part in self.comm.allgather(mine):
+            for g, rows in part.items():
+                out = np.empty((self.count, rows.shape[1])) if out is None else out
+                out[self.groups[g]] = rows
+        return out
+
+    # -- stepping -------------------------------------------------------------------
+    def kinetic_energies(self):
+        """Kinetic energy (translation + rotation) of every RVE, (K,), on all ranks."""
+        from lammps import LMP_STYLE_ATOM, LMP_TYPE_VECTOR
+
+        mine = {}
+        for g, lmp in self.instances.items():
+            n = lmp.extract_setting("nlocal")
+            tags = np.asarray(lmp.numpy.extract_atom("id"))[:n]
+            ke = np.zeros(n)
+            for c in ("rvelab_ke", "rvelab_erot"):
+                ke += np.asarray(lmp.numpy.extract_compute(c, LMP_STYLE_ATOM, LMP_TYPE_VECTOR))[:n]
+            island = (tags - 1) // self.natoms
+            mine[g] = np.bincount(island, weights=ke, minlength=len(self.groups[g]))
+        out = np.empty(self.count)
+        for part in self.comm.allgather(mine):
+            for g, e in part.items():
+                out[self.groups[g]] = e
+        return out
+
+    def advance(self, steps):
+        """Run every instance ``steps`` steps; returns the micro steps done (RVE-steps, all ranks)."""
+        for g, lmp in self.instances.items():
+            commands(lmp, f"run {int(steps)} post no", where=f"fe2 farm, instance {g}")
+        return int(steps) * self.count
+
+    def relax(self):
+        """Relax every RVE until E_kin / E_kin,max <= tol (per RVE) or max_steps.
+
+        Returns (micro steps done, all RVEs converged). An instance stops as soon
+        as all its RVEs have converged; an RVE at rest from the start (nothing to
+        relax, E_kin,max at round-off level) counts as converged.
+        """
+        m = self.micro
+        kmax = np.zeros(self.count)
+        done = np.zeros(self.count, dtype=bool)
+        steps_total, n = 0, 0
+        while n < m.max_steps:
+            for g, lmp in self.instances.items():
+                if not done[self.groups[g]].all():
+                    commands(lmp, f"run {m.chunk} post no", where=f"fe2 farm, instance {g}")
+            n += m.chunk
+            ke = self.kinetic_energies()
+            active = np.zeros(self.count, dtype=bool)
+            for grp in self.groups:
+                active[grp] = not done[grp].all()
+            steps_total += m.chunk * int(active.sum())
+            kmax = np.maximum(kmax, ke)
+            floor = 1e-24 * self.natoms
+            done |= active & ((ke <= m.tol * kmax) | (kmax <= floor))
+            # an instance runs on until all its RVEs have converged
+            for grp in self.groups:
+                if done[grp].all():
+                    done[grp] = True
+            if done.all():
+                return steps_total, True
+        return steps_total, False
+
+    # -- checkpoints ----------------------------------------------------------------
+    def restart_blobs(self):
+        """Restart files of all instances as bytes, on rank 0 (None elsewhere)."""
+        mine = {}
+        for g, lmp in self.instances.items():
+            fd, name = tempfile.mkstemp(suffix=".restart", dir=self.work)
+            os.close(fd)
+            try:
+                commands(lmp, f"write_restart {name}", where=f"fe2 farm, instance {g}")
+                mine[g] = Path(name).read_bytes()
+            finally:
+                os.unlink(name)
+        parts = self.comm.gather(mine, root=0)
+        if self.comm.rank != 0:
+            return None
+        out = [None] * len(self.groups)
+        for part in parts:
+            for g, blob in part.items():
+                out[g] = blob
+        return out
+
+    def positions(self, rves):
+        """Current positions (len(rves), N, 2) of the listed RVEs (in their islands), on all ranks."""
+        want = set(int(k) for k in rves)
+        mine = {}
+        for g, lmp in self.instances.items():
+            grp = self.groups[g]
+            local = [k for k in grp if int(k) in want]
+            if not local:
+                continue
+            n = lmp.extract_setting("nlocal")
+            tags = np.asarray(lmp.numpy.extract_atom("id"))[:n]
+            x = np.asarray(lmp.numpy.extract_atom("x"))[:n, :2]
+            for k in local:
+                island = k - grp[0]
+                sel = (tags - 1) // self.natoms == island
+                order = np.argsort(tags[sel])
+                mine[int(k)] = x[sel][order]
+        got = {}
+        for part in self.comm.allgather(mine):
+            got.update(part)
+        return np.stack([got[int(k)] for k in rves])

@@ -1,0 +1,63 @@
+"""Checks of an FE² scene (``kind = "fe2"``, schema in ``rvelab.scene.SCHEMA`` and doc/scenes.md).
+
+An FE² scene has the RVE of a granular scene ([build], [contact]) in 2D, the
+micro relaxation ([micro]), the macro problem ([macro]) and the coupling
+scheme ([coupling], optional). Missing optional sections get their defaults.
+"""
+
+PROBLEMS = ("patch", "square", "biaxial")
+SCHEMES = ("nested", "staggered")
+
+
+def check(s, fail):
+    from rvelab.scene import SCHEMA
+
+    for name in ("coupling", "output"):
+        if name not in s:
+            s[name] = {key: default for key, (_, default) in SCHEMA[name].items()}
+    b, m, mi, c = s["build"], s["macro"], s["micro"], s["coupling"]
+    if s["scene"]["units"] != "lj":
+        fail(f"[scene] units: an FE² scene uses lj units (stress in the RVE's force/length), "
+             f"got {s['scene']['units']!r}")
+    if not (b["builder"] == "granular" or b["setup"] or b["data"]):
+        fail("[build] an FE² scene needs a granular RVE: builder = \"granular\", a 2D granular setup, "
+             "or data + frame")
+    if b["builder"] == "granular" and b["dimension"] != 2:
+        fail(f"[build] dimension: the FE² macro scale is plane strain, so the RVE must be 2D, "
+             f"got {b['dimension']}")
+    if b["shape"] != "cell":
+        fail(f"[build] shape: the FE² RVEs are periodic (P) and need a periodic cell, got {b['shape']!r}")
+    if s["contact"]["model"] != "hooke":
+        fail(f"[contact] model: 2D discs use hooke, got {s['contact']['model']!r}")
+    if m["problem"] not in PROBLEMS:
+        fail(f"[macro] problem must be one of {', '.join(PROBLEMS)}, got {m['problem']!r}")
+    if m["element"] not in ("P1", "P2"):
+        fail(f"[macro] element must be P1 or P2, got {m['element']!r}")
+    for key in ("width", "height", "density", "dt_max"):
+        if not m[key] > 0:
+            fail(f"[macro] {key} must be > 0, got {m[key]}")
+    for key in ("nx", "ny", "load_steps", "max_iterations"):
+        if m[key] < 1:
+            fail(f"[macro] {key} must be >= 1, got {m[key]}")
+    if not 0 < m["tol"] < 1:
+        fail(f"[macro] tol must be in (0, 1), got {m['tol']}")
+    if m["damping"] not in ("underwood", "thesis"):
+        fail(f"[macro] damping must be underwood or thesis, got {m['damping']!r}")
+    if m["problem"] == "patch" and len(m["F"]) != 4:
+        fail(f"[macro] a patch test needs F = [F11, F12, F21, F22], got {m['F']}")
+    if m["problem"] != "patch" and m["F"]:
+        fail(f"[macro] F applies to the patch test only (problem {m['problem']!r} is driven "
+             f"by displacement and pressure)")
+    if m["pressure_steps"] < 0 or m["pressure_steps"] > m["load_steps"]:
+        fail(f"[macro] pressure_steps must be in [0, load_steps = {m['load_steps']}], got {m['pressure_steps']}")
+    if not 0 <= mi["jam_strain"] < 0.5:
+        fail(f"[micro] jam_strain must be in [0, 0.5), got {mi['jam_strain']}")
+    if not 0 < mi["tol"] < 1:
+        fail(f"[micro] tol must be in (0, 1), got {mi['tol']}")
+    if mi["alpha"] < 0 or mi["chunk"] < 1 or mi["max_steps"] < mi["chunk"] or mi["rves_per_instance"] < 1:
+        fail(f"[micro] needs alpha >= 0, chunk >= 1, max_steps >= chunk and rves_per_instance >= 1, got "
+             f"{mi['alpha']}, {mi['chunk']}, {mi['max_steps']}, {mi['rves_per_instance']}")
+    if c["scheme"] not in SCHEMES:
+        fail(f"[coupling] scheme must be nested or staggered, got {c['scheme']!r}")
+    if c["micro_steps"] < 1:
+        fail(f"[coupling] micro_steps must be >= 1, got {c['micro_steps']}")

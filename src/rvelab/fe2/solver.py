@@ -1,0 +1,319 @@
+"""The FE² loop (thesis Boxes 10 and 11): macro dynamic relaxation, an RVE at every sampling point.
+
+Per load step (A2) the prescribed displacements and loads are raised; then
+every macro iteration sets F at all sampling points (A3.1), advances the RVEs
+(A3.2), reads their first Piola-Kirchhoff stresses (A3.3), and makes one
+dynamic-relaxation step (A5, A7), until E_kin / E_kin,max <= tol (A6). Two
+coupling schemes:
+
+* ``nested`` (the thesis): every RVE is relaxed to its own tolerance at every
+  macro iteration (Box 11 inside Box 10);
+* ``staggered``: each macro iteration advances the RVEs by ``micro_steps``
+  steps only, so both scales relax together; the load step ends when the
+  macro criterion holds and every RVE's E_kin / E_kin,max (the maximum over
+  the load step) is below the micro tolerance as well.
+
+After every load step the step's record is appended to the result file and
+the state is checkpointed there (``/checkpoint``: macro displacements,
+velocities, damping and step, and the restart file of every LAMMPS instance),
+so ``resume`` continues from the last completed load step.
+"""
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rvelab
+from rvelab.errors import RVEError, SetupError
+from rvelab.fe2 import microstructure
+from rvelab.fe2.comm import world
+from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
+from rvelab.fe2.farm import MicroSettings, RVEFarm
+from rvelab.fe2.problems import make_problem
+
+GROUP = "fe2"
+
+
+class Interrupted(RVEError):
+    """The run was stopped by a signal; the result file holds the completed load steps."""
+
+
+def micro_settings(scene, mean_radius):
+    from rvelab.models import contact_commands
+
+    m = scene["micro"]
+    return MicroSettings(timestep=float(scene["scene"]["timestep"]), alpha=float(m["alpha"]), tol=float(m["tol"]),
+                         chunk=int(m["chunk"]), max_steps=int(m["max_steps"]),
+                         contact=contact_commands(scene["contact"], scene.path, mean_radius),
+                         penalty=tuple(m["penalty"]))
+
+
+def run_fe2(scene, out, resume=False, progress=print, comm=None):
+    """Run the FE² scene ``scene`` into the HDF5 file ``out``; returns ``out``."""
+    from rvelab.driver import _install_signal_handlers, _restore_signal_handlers
+
+    comm = comm or world()
+    out = Path(out)
+    work = out.with_suffix(".work")
+    if resume and not out.exists():
+        raise SetupError(f"scene {scene.path}: --resume needs the result file {out}, which does not exist")
+    if comm.rank == 0:
+        work.mkdir(parents=True, exist_ok=True)
+    comm.barrier()
+    say = progress if comm.rank == 0 else (lambda *a, **k: None)
+    previous = _install_signal_handlers()
+    run = None
+    try:
+        run = FE2Run(scene, out, work, comm, resume, say)
+        run.run()
+    except KeyboardInterrupt:
+        raise Interrupted(f"scene {scene.name}: interrupted; {out} holds the completed load steps, "
+                          f"continue with --resume") from None
+    finally:
+        if run is not None:
+            run.close()
+        _restore_signal_handlers(previous)
+    return out
+
+
+class FE2Run:
+    def __init__(self, scene, out, work, comm, resume, say):
+        self.scene, self.out, self.work, self.comm, self.say = scene, out, work, comm, say
+        m, c = scene["macro"], scene["coupling"]
+        self.macro, self.scheme, self.micro_steps = m, c["scheme"], c["micro_steps"]
+        self.problem = make_problem(m)
+        mesh = self.mesh = self.problem.mesh
+        self.mass = mesh.lumped_mass(m["density"])
+        self.free = np.setdiff1d(np.arange(mesh.ndofs), self.problem.prescribed)
+        self.stable = StableStep(mesh, self.mass, self.free)
+        self.dr = DynamicRelaxation(self.mass, self.free, m["alpha0"], m["dt_max"], m["damping"], self.stable)
+        self.res = None
+        self.farm = None
+        self.trace = 0  # print the relaxation every so many macro iterations (0: quiet)
+
+        checkpoint = self._read_checkpoint() if resume else None
+        ref = self._reference(resume)
+        self.stable.modulus = ref.modulus
+        self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
+        per = scene["micro"]["rves_per_instance"]
+        self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per,
+                            restart=None if checkpoint is None else checkpoint["blobs"])
+        self.snapshots = self._snapshot_points(scene["output"]["rve_snapshots"])
+        if comm.rank == 0:
+            from rvelab.results import ResultFile
+
+            self.res = ResultFile(out, self._attributes(ref), resume=resume)
+            if resume:
+                self.res.truncate(GROUP, checkpoint["step"] + 1)
+            else:
+                self._write_static(ref)
+        if checkpoint is None:
+            self.state = self.dr.initial_state(mesh.ndofs)
+            self.first = 0
+        else:
+            self.state = checkpoint["state"]
+            self.stable.modulus = checkpoint["modulus"]
+            self.first = checkpoint["step"] + 1
+            self.F_last, self.P_last = checkpoint["F"], checkpoint["P"]
+
+    # -- setup ----------------------------------------------------------------------
+    def _reference(self, resume):
+        from rvelab.driver import build_rve
+
+        path = self.work / "reference.pickle"
+        if self.comm.rank == 0:
+            if resume and path.exists():
+                ref = microstructure.load(self.work)
+            else:
+                rve = build_rve(self.scene)
+                if rve.dimension != 2 or rve.radii is None:
+                    raise SetupError(f"scene {self.scene.path}: the FE² RVE must be 2D discs")
+                self.say(f"[fe2] jamming the reference RVE ({rve.natoms} discs, "
+                         f"jam strain {self.scene['micro']['jam_strain']})")
+                settings = micro_settings(self.scene, float(np.mean(rve.radii)))
+                ref = microstructure.jammed_reference(rve, settings, self.scene["micro"]["jam_strain"],
+                                                      self.work / "reference")
+                microstructure.save(ref, self.work)
+        else:
+            ref = None
+        return self.comm.bcast(ref, root=0)
+
+    def _snapshot_points(self, n):
+        """Sampling points whose RVEs are stored every step: near the quarter points of the mesh."""
+        if n <= 0:
+            return np.array([], dtype=int)
+        X = self.mesh.sampling_points()
+        W, H = self.macro["width"], self.macro["height"]
+        targets = [(0.25 * W, 0.75 * H), (0.75 * W, 0.75 * H), (0.25 * W, 0.25 * H), (0.75 * W, 0.25 * H),
+                   (0.5 * W, 0.5 * H)]
+        picks = []
+        for t in targets:
+            for k in np.argsort(np.linalg.norm(X - np.asarray(t), axis=1)):
+                if k not in picks:
+                    picks.append(int(k))
+                    break
+        return np.array(picks[:n], dtype=int)
+
+    def _attributes(self, ref):
+        import h5py
+
+        return {"scene_name": self.scene.name, "scene": self.scene.text, "kind": "fe2",
+                "units": "lj", "stress_unit": "lj force/length (2D)", "dimension": 2,
+                "scheme": self.scheme, "problem": self.macro["problem"], "element": self.macro["element"],
+                "rvelab_version": rvelab.__version__, "lammps_version": _lammps_version(),
+                "h5py_version": h5py.__version__, "ranks": self.comm.size,
+                "rves_per_instance": self.scene["micro"]["rves_per_instance"],
+                "rve_particles": ref.rve.natoms, "rve_modulus_estimate": ref.modulus}
+
+    def _write_static(self, ref):
+        m = self.mesh
+        self.res.put("mesh/vertices", m.mesh.p.T)
+        self.res.put("mesh/triangles", m.mesh.t.T)
+        self.res.put("mesh/sampling_points", m.sampling_points())
+        self.res.put("mesh/sampling_weights", m.weights)
+        self.res.put("rve/radii", ref.rve.radii)
+        self.res.put("rve/reference_positions", np.asarray(ref.rve.positions)[:, :2])
+        self.res.put("rve/snapshot_points", self.snapshots)
+
+    # -- the loop -------------------------------------------------------------------
+    def run(self):
+        if self.first == 0:
+            t0 = time.perf_counter()
+            self.farm.set_F(np.broadcast_to(np.eye(3), (self.mesh.npoints, 3, 3)))
+            steps, ok = self.farm.relax()
+            self.F_last = self.mesh.deformation_gradients(self.state.d)
+            self.P_last = self.farm.first_piola()
+            fint = self.mesh.internal_force(self.P_last)
+            self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
+            self.first = 1
+        for k in range(self.first, self.problem.steps + 1):
+            self._load_step(k)
+
+    def _load_step(self, k):
+        t0 = time.perf_counter()
+        p, s, m = self.problem, self.state, self.macro
+        s.d = p.guess(k, s.d).copy()
+        s.d[p.prescribed] = p.values(k)
+        s.v[p.prescribed] = 0.0
+        s.kinetic_max, s.d_prev, s.r_prev = 0.0, None, None
+        fext = p.external(k)
+        F_start, P_start = self.F_last, self.P_last
+        micro_total, micro_max, micro_ok = 0, np.zeros(self.mesh.npoints), True
+        converged, ratio = False, 1.0
+        for it in range(1, m["max_iterations"] + 1):
+            F = self.mesh.deformation_gradients(s.d)
+            self.farm.set_F(F)
+            ke = None
+            if self.scheme == "nested":
+                steps, _ = self.farm.relax()  # an RVE at max_steps still returns its stress
+            else:
+                steps = self.farm.advance(self.micro_steps)
+            micro_total += steps
+            P = self.farm.first_piola()
+            self.F_last, self.P_last = F, P
+            fint = self.mesh.internal_force(P)
+            if not np.all(np.isfinite(fint)):
+                raise RVEError(f"scene {self.scene.name}: load step {k}, macro iteration {it}: "
+                               f"an RVE returned a non-finite stress")
+            ek = self.dr.update(s, fext - fint)
+            s.kinetic_max = max(s.kinetic_max, ek)
+            ratio = ek / s.kinetic_max if s.kinetic_max > 0 else 0.0
+            if not np.isfinite(ek) or (s.kinetic_max > 0 and ek > 1e12 * s.kinetic_max):
+                raise RVEError(f"scene {self.scene.name}: the macro relaxation diverged at load step {k} "
+                               f"(E_kin = {ek:.3g}); lower [macro] dt_max ({m['dt_max']}) or raise density")
+            if self.scheme == "staggered":
+                ke = self.farm.kinetic_energies()
+                micro_max = np.maximum(micro_max, ke)
+                micro_ok = bool(np.all((ke <= self.micro.tol * micro_max) | (micro_max <= 1e-24)))
+            # a state already in equilibrium moves at round-off level (a patch test)
+            at_rest = np.max(np.abs((fext - fint)[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
+            if self.trace and it % self.trace == 0:
+                mr = float(np.max(ke / np.maximum(micro_max, 1e-300))) if self.scheme == "staggered" else 0.0
+                self.say(f"  it {it}: E_kin/E_max {ratio:.3e}  micro {mr:.3e}  alpha {s.alpha:.3g}  "
+                         f"dt {s.dt:.3g}  |r| {np.max(np.abs((fext - fint)[self.free])):.3g}")
+            if (it >= m["min_iterations"] and ratio <= m["tol"] or at_rest) and micro_ok:
+                converged = True
+                break
+        # the tangent seen between relaxed states bounds the next steps (within a load
+        # step the RVEs' stresses carry their own dynamics, no tangent)
+        self.stable.observe(self.P_last - P_start, self.F_last - F_start)
+        fint = self.mesh.internal_force(self.P_last)
+        self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
+
+    def _finish_step(self, k, fint, iterations, micro, converged, t0, ratio):
+        s = self.state
+        measures = self.problem.measures(k, s.d, fint)
+        positions = self.farm.positions(self.snapshots) if len(self.snapshots) else None
+        outputs = self.farm.outputs()
+        blobs = self.farm.restart_blobs()
+        micro_all = micro  # every rank counts all RVEs
+        if self.comm.rank == 0:
+            record = {"F": self.F_last, "P": self.P_last, "sigma": outputs[:, :9].reshape(-1, 3, 3),
+                      "volume": outputs[:, 18], "d": s.d, "macro_iterations": iterations,
+                      "micro_steps": micro_all, "converged": float(converged), "kinetic_ratio": ratio,
+                      "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0}
+            record.update(measures)
+            if positions is not None:
+                record["rve_positions"] = positions
+            self.res.append(GROUP, record)
+            self._write_checkpoint(k, blobs)
+            self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
+                     f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro_all}  "
+                     f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
+
+    # -- checkpoints ----------------------------------------------------------------
+    def _write_checkpoint(self, k, blobs):
+        s = self.state
+        h5 = self.res.h5
+        if "checkpoint" in h5:
+            del h5["checkpoint"]
+        g = h5.create_group("checkpoint")
+        for name, value in (("d", s.d), ("v", s.v), ("F", self.F_last), ("P", self.P_last)):
+            g.create_dataset(name, data=value)
+        g.attrs.update(step=k, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max, modulus=self.stable.modulus,
+                       instances=len(blobs))
+        for i, blob in enumerate(blobs):
+            g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
+        h5.flush()
+
+    def _read_checkpoint(self):
+        ck = None
+        if self.comm.rank == 0:
+            import h5py
+
+            with h5py.File(self.out, "r") as h5:
+                if "checkpoint" not in h5:
+                    raise SetupError(f"--resume: {self.out} has no checkpoint (no load step completed)")
+                g = h5["checkpoint"]
+                a = dict(g.attrs)
+                ck = {"step": int(a["step"]), "modulus": float(a["modulus"]),
+                      "state": DRState(d=g["d"][()], v=g["v"][()], alpha=float(a["alpha"]), dt=float(a["dt"]),
+                                       kinetic_max=float(a["kinetic_max"])),
+                      "F": g["F"][()], "P": g["P"][()],
+                      "blobs": [g[f"instance-{i}"][()].tobytes() for i in range(int(a["instances"]))]}
+        return self.comm.bcast(ck, root=0)
+
+    def close(self):
+        if self.farm is not None:
+            self.farm.close()
+        if self.res is not None:
+            self.res.close()
+
+
+def _lammps_version():
+    import importlib.metadata as md
+
+    return md.version("lammps")
+
+
+def summary(path):
+    """Totals of an FE² result file: load steps, micro steps, wall time."""
+    import h5py
+
+    with h5py.File(path, "r") as h5:
+        g = h5[GROUP]
+        return {"load_steps": int(g["F"].shape[0]), "micro_steps": int(np.sum(g["micro_steps"][()])),
+                "macro_iterations": int(np.sum(g["macro_iterations"][()])),
+                "wall_time": float(np.sum(g["wall_time"][()])), "scheme": h5.attrs["scheme"],
+                "converged": bool(np.all(g["converged"][()] > 0))}
