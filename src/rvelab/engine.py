@@ -5,6 +5,7 @@ wheel, which is not on the loader path; it is preloaded here with
 ``RTLD_GLOBAL`` before the first instance, so nobody sets ``LD_LIBRARY_PATH``.
 """
 
+import contextlib
 import ctypes
 import importlib.metadata as md
 import os
@@ -13,6 +14,7 @@ from rvelab.errors import SetupError
 from rvelab.plugin import build_info, plugin_path
 
 _mpi_handle = None
+_default_comm = None  # communicator of instances created without one (None: MPI_COMM_WORLD)
 
 
 def mpi_library_path() -> str:
@@ -57,7 +59,8 @@ def lammps_instance(args=(), *, threads=1, screen=False, log=None, comm=None):
     log : str or None
         Log file name (default: ``-log none``).
     comm : mpi4py communicator or None
-        Communicator for the instance; default is MPI_COMM_WORLD.
+        Communicator for the instance; default is MPI_COMM_WORLD, or the one set
+        by :func:`default_communicator`.
 
     Returns
     -------
@@ -77,7 +80,7 @@ def lammps_instance(args=(), *, threads=1, screen=False, log=None, comm=None):
     if int(threads) > 1:
         cmd += ["-pk", "omp", str(int(threads)), "-sf", "omp"]
     cmd += [str(a) for a in args]
-    lmp = lammps.lammps(cmdargs=cmd, comm=comm)
+    lmp = lammps.lammps(cmdargs=cmd, comm=comm if comm is not None else _default_comm)
 
     want = build_info()["lammps_version_num"]
     if lmp.version() != want:
@@ -91,6 +94,18 @@ def lammps_instance(args=(), *, threads=1, screen=False, log=None, comm=None):
         # not auto-loaded (rvelab not registered as an entry point): load explicitly
         lmp.command(f"plugin load {plugin_path()}")
     return lmp
+
+
+@contextlib.contextmanager
+def default_communicator(comm):
+    """Instances created inside (by builders that take no communicator) use ``comm``:
+    MPI_COMM_SELF lets one rank of an MPI run build alone while the others wait."""
+    global _default_comm
+    previous, _default_comm = _default_comm, comm
+    try:
+        yield
+    finally:
+        _default_comm = previous
 
 
 def commands(lmp, lines, where=""):

@@ -29,6 +29,7 @@ class SerialComm:
         pass
 
 
+
 def world():
     """COMM_WORLD if this process is one of several MPI ranks, else :class:`SerialComm`."""
     size = int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1")))
@@ -43,4 +44,14 @@ def world():
         from rvelab.errors import SetupError
 
         raise SetupError("an FE² run on several MPI ranks needs mpi4py: pip install 'rvelab[fe2]'") from exc
-    return MPI.COMM_WORLD
+    comm = MPI.COMM_WORLD
+    return comm
+
+
+def self_communicator(comm):
+    """The communicator of one rank alone: MPI_COMM_SELF under MPI, None (the default) serially."""
+    if isinstance(comm, SerialComm):
+        return None
+    from mpi4py import MPI
+
+    return MPI.COMM_SELF

@@ -119,12 +119,9 @@ class RVEFarm:
                 "boundary s s p", "comm_modify vel yes"]
 
     def _instance(self):
-        comm = None
-        if self.comm.size > 1:
-            from mpi4py import MPI
+        from rvelab.fe2.comm import self_communicator
 
-            comm = MPI.COMM_SELF
-        return lammps_instance(comm=comm)
+        return lammps_instance(comm=self_communicator(self.comm))
 
     def _start(self, g, data, frame):
         lmp = self._instance()

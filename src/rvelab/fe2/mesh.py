@@ -73,7 +73,7 @@ class MacroMesh:
 
         # the consistent diagonal needs an exact quadrature of N_a^2 (degree 2p)
         b = Basis(self.mesh, self._scalar, intorder=2 * (1 if self.element == "P1" else 2))
-        diag = np.stack([(b.basis[a][0].value ** 2 * b.dx).sum(axis=1) for a in range(b.Nbfun)])
+        diag = np.stack([(np.asarray(b.basis[a][0]) ** 2 * b.dx).sum(axis=1) for a in range(b.Nbfun)])
         area = b.dx.sum(axis=1)
         nodal = density * area * diag / diag.sum(axis=0)  # (Nbfun, nelems)
         m = np.zeros(b.N)

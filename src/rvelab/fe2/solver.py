@@ -27,7 +27,8 @@ import numpy as np
 import rvelab
 from rvelab.errors import RVEError, SetupError
 from rvelab.fe2 import microstructure
-from rvelab.fe2.comm import world
+from rvelab.engine import default_communicator
+from rvelab.fe2.comm import self_communicator, world
 from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
 from rvelab.fe2.farm import MicroSettings, RVEFarm
 from rvelab.fe2.problems import make_problem
@@ -119,25 +120,29 @@ class FE2Run:
 
     # -- setup ----------------------------------------------------------------------
     def _reference(self, resume):
+        """The jammed reference RVE, made (or, resuming, read) on rank 0 and sent to all."""
+        ref = None
+        if self.comm.rank == 0:
+            # rank 0 builds alone: its LAMMPS instances must not wait for the other ranks
+            with default_communicator(self_communicator(self.comm)):
+                ref = self._build_reference(resume)
+        return self.comm.bcast(ref, root=0)
+
+    def _build_reference(self, resume):
         from rvelab.driver import build_rve
 
-        path = self.work / "reference.pickle"
-        if self.comm.rank == 0:
-            if resume and path.exists():
-                ref = microstructure.load(self.work)
-            else:
-                rve = build_rve(self.scene)
-                if rve.dimension != 2 or rve.radii is None:
-                    raise SetupError(f"scene {self.scene.path}: the FE² RVE must be 2D discs")
-                self.say(f"[fe2] jamming the reference RVE ({rve.natoms} discs, "
-                         f"jam strain {self.scene['micro']['jam_strain']})")
-                settings = micro_settings(self.scene, float(np.mean(rve.radii)))
-                ref = microstructure.jammed_reference(rve, settings, self.scene["micro"]["jam_strain"],
-                                                      self.work / "reference")
-                microstructure.save(ref, self.work)
-        else:
-            ref = None
-        return self.comm.bcast(ref, root=0)
+        if resume and (self.work / "reference.pickle").exists():
+            return microstructure.load(self.work)
+        rve = build_rve(self.scene)
+        if rve.dimension != 2 or rve.radii is None:
+            raise SetupError(f"scene {self.scene.path}: the FE² RVE must be 2D discs")
+        self.say(f"[fe2] jamming the reference RVE ({rve.natoms} discs, "
+                 f"jam strain {self.scene['micro']['jam_strain']})")
+        settings = micro_settings(self.scene, float(np.mean(rve.radii)))
+        ref = microstructure.jammed_reference(rve, settings, self.scene["micro"]["jam_strain"],
+                                              self.work / "reference")
+        microstructure.save(ref, self.work)
+        return ref
 
     def _snapshot_points(self, n):
         """Sampling points whose RVEs are stored every step: near the quarter points of the mesh."""

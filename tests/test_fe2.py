@@ -1,0 +1,261 @@
+"""FE²: the macro assembly against independent references, the patch test, MPI, resume, the square specimen."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from rvelab.errors import SetupError
+from rvelab.scene import load_scene
+
+SCENES = Path(__file__).resolve().parents[1] / "inputs" / "scenes"
+BIN = Path(sys.executable).parent
+
+
+def small_mesh(element, nx=3, ny=2):
+    from rvelab.fe2.mesh import MacroMesh
+    from rvelab.fe2.problems import rectangle
+
+    return MacroMesh(rectangle(1.5, 1.0, nx, ny), element)
+
+
+# -- the macro scale alone ------------------------------------------------------------------
+
+def neo_hooke(F, lam=2.0, mu=1.0):
+    """Plane-strain compressible neo-Hooke: psi and its first Piola-Kirchhoff stress."""
+    C = np.einsum("qki,qkj->qij", F, F)
+    J = np.linalg.det(F)
+    psi = 0.5 * mu * (np.trace(C, axis1=1, axis2=2) - 3) - mu * np.log(J) + 0.5 * lam * np.log(J) ** 2
+    Finv_T = np.transpose(np.linalg.inv(F), (0, 2, 1))
+    P = mu * (F - Finv_T) + lam * np.log(J)[:, None, None] * Finv_T
+    return psi, P
+
+
+@pytest.mark.parametrize("element", ["P1", "P2"])
+def test_internal_force_is_the_gradient_of_the_stored_energy(element):
+    mesh = small_mesh(element)
+    rng = np.random.default_rng(1)
+    d = 0.05 * rng.standard_normal(mesh.ndofs)
+    energy = lambda u: float(np.dot(mesh.weights, neo_hooke(mesh.deformation_gradients(u))[0]))  # noqa: E731
+    fint = mesh.internal_force(neo_hooke(mesh.deformation_gradients(d))[1])
+    h = 1e-6
+    for a in rng.choice(mesh.ndofs, 8, replace=False):
+        e = np.zeros(mesh.ndofs)
+        e[a] = h
+        fd = (energy(d + e) - energy(d - e)) / (2 * h)
+        assert abs(fd - fint[a]) < 1e-6 * max(1.0, abs(fint[a]))
+
+
+@pytest.mark.parametrize("element", ["P1", "P2"])
+def test_affine_field_gives_its_F_and_uniform_stress_only_boundary_forces(element):
+    mesh = small_mesh(element)
+    F = np.array([[1.02, 0.03, 0], [-0.01, 0.97, 0], [0, 0, 1]])
+    Fq = mesh.deformation_gradients(mesh.affine(F))
+    assert np.abs(Fq - F).max() < 1e-14
+    P = np.broadcast_to(np.array([[3.0, 0.5, 0], [0.7, -2.0, 0], [0, 0, 0]]), (mesh.npoints, 3, 3))
+    f = mesh.internal_force(P)
+    x = mesh.positions
+    interior = (x[0] > 1e-9) & (x[0] < 1.5 - 1e-9) & (x[1] > 1e-9) & (x[1] < 1 - 1e-9)
+    assert np.abs(f[interior]).max() < 1e-13
+    top = mesh.dofs_where(lambda x: np.isclose(x[1], 1.0), 0)
+    assert np.isclose(f[top].sum(), P[0, 0, 1] * 1.5)  # traction P N on the top, N = e_y, times its length
+
+
+def test_hrz_masses_are_positive_sum_to_the_mass_and_follow_the_consistent_diagonal():
+    for element in ("P1", "P2"):
+        mesh = small_mesh(element)
+        m = mesh.lumped_mass(2.5)
+        assert m.min() > 0
+        assert np.isclose(m.sum() / 2, 2.5 * 1.5 * 1.0)
+    # one P2 triangle: HRZ gives corners 1/19 and midsides 16/57 of the element mass
+    from skfem import MeshTri
+
+    from rvelab.fe2.mesh import MacroMesh
+
+    one = MacroMesh(MeshTri(np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]), np.array([[0], [1], [2]])), "P2")
+    m = one.lumped_mass(1.0)[one.basis.nodal_dofs[0]]
+    mid = one.lumped_mass(1.0)[one.basis.facet_dofs[0]]
+    assert np.allclose(m, 0.5 / 19) and np.allclose(mid, 0.5 * 16 / 57)
+
+
+@pytest.mark.parametrize("damping", ["underwood", "thesis"])
+def test_dynamic_relaxation_converges_to_the_direct_linear_elastic_solution(damping):
+    """A linear elastic material relaxed dynamically equals scikit-fem's direct solve."""
+    from skfem import BilinearForm, condense, solve
+    from skfem.helpers import ddot, eye, sym_grad, trace
+
+    from rvelab.fe2.dynamic_relaxation import DynamicRelaxation, StableStep
+
+    lam, mu = 3.0, 1.5
+    mesh = small_mesh("P2", 4, 3)
+    bottom = np.concatenate([mesh.dofs_where(lambda x: np.isclose(x[1], 0), c) for c in (0, 1)])
+    top = mesh.dofs_where(lambda x: np.isclose(x[1], 1), 1)
+    fixed = np.concatenate([bottom, top])
+    values = np.concatenate([np.zeros(len(bottom)), np.full(len(top), -0.01)])
+    fext = mesh.boundary_load(lambda x: np.isclose(x[0], 1.5), lambda x, n: -0.02 * n)
+
+    K = BilinearForm(lambda u, v, w: ddot(2 * mu * sym_grad(u) + lam * eye(trace(sym_grad(u)), 2),
+                                          sym_grad(v))).assemble(mesh.basis)
+    x = np.zeros(mesh.ndofs)
+    x[fixed] = values
+    direct = solve(*condense(K, fext, x=x, D=fixed))
+
+    def stress(F):
+        H = F[:, :2, :2] - np.eye(2)
+        eps = 0.5 * (H + np.transpose(H, (0, 2, 1)))
+        P = np.zeros_like(F)
+        P[:, :2, :2] = 2 * mu * eps + lam * np.trace(eps, axis1=1, axis2=2)[:, None, None] * np.eye(2)
+        return P
+
+    mass = mesh.lumped_mass(1.0)
+    free = np.setdiff1d(np.arange(mesh.ndofs), fixed)
+    stable = StableStep(mesh, mass, free)
+    stable.modulus = np.sqrt((lam + 2 * mu) ** 2 + lam ** 2)
+    dr = DynamicRelaxation(mass, free, alpha0=2.0, dt_max=1.0, damping=damping, stable=stable)
+    s = dr.initial_state(mesh.ndofs)
+    s.d[fixed] = values
+    error = []
+    for it in range(20000):
+        r = fext - mesh.internal_force(stress(mesh.deformation_gradients(s.d)))
+        dr.update(s, r)
+        error.append(np.abs(s.d - direct).max() / np.abs(direct).max())
+        if error[-1] < 1e-9:
+            break
+    # Underwood's local-stiffness estimate converges to round-off within a few hundred
+    # iterations; (6.17) as printed lets the damping fade with the residual and creeps
+    tol, within = {"underwood": (1e-9, 2000), "thesis": (1e-4, 20000)}[damping]
+    assert min(error[:within]) < tol, (damping, it, error[-1])
+
+
+# -- the coupled problem ----------------------------------------------------------------------
+
+def test_patch_test_every_sampling_point_gives_the_single_rve_stress(tmp_path):
+    from rvelab.fe2.comm import SerialComm
+    from rvelab.fe2.farm import RVEFarm
+    from rvelab.fe2.microstructure import load
+    from rvelab.fe2.solver import micro_settings, run_fe2
+
+    scene = load_scene(SCENES / "fe2-patch.toml")
+    out = run_fe2(scene, tmp_path / "patch.h5", progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        g = h5["fe2"]
+        F, P, iterations = g["F"][-1], g["P"][-1], int(g["macro_iterations"][-1])
+        assert g["converged"][-1] == 1
+    target = np.eye(3)
+    target[:2, :2] = np.reshape(scene["macro"]["F"], (2, 2))
+    assert np.abs(F - target).max() < 1e-12  # the mesh stays on the homogeneous deformation
+
+    # one RVE, the same history: relaxed at F = 1, then the macro iterations' micro steps at F
+    ref = load(out.with_suffix(".work"))
+    single = RVEFarm(ref.rve, 1, micro_settings(scene, float(np.mean(ref.rve.radii))), tmp_path, SerialComm(), 1,
+                     prefix="single")
+    try:
+        single.set_F(np.eye(3)[None])
+        single.relax()
+        single.set_F(F[:1])
+        for _ in range(iterations):
+            single.advance(scene["coupling"]["micro_steps"])
+        P1 = single.first_piola()[0]
+    finally:
+        single.close()
+    rel = np.abs(P - P1).max(axis=(1, 2)) / np.abs(P1).max()
+    assert rel.max() < 1e-10, rel
+    assert np.abs(P1 - ref.P0).max() > 1e-3 * np.abs(ref.P0).max()  # the deformation did change the stress
+
+
+def square_scene(tmp_path, load_steps=4, **micro):
+    text = (SCENES / "fe2-square-quick.toml").read_text()
+    text = text.replace("load_steps = 20", f"load_steps = {load_steps}").replace(
+        "displacement = -0.2", f"displacement = {-0.01 * load_steps}")
+    for key, value in micro.items():
+        text = text.replace("[micro]\n", f"[micro]\n{key} = {value}\n")
+    path = tmp_path / "square.toml"
+    path.write_text(text)
+    return path
+
+
+def test_serial_and_two_ranks_give_the_same_result(tmp_path):
+    path = square_scene(tmp_path, load_steps=2, rves_per_instance=4)
+    results = {}
+    for n in (1, 2):
+        out = tmp_path / f"ranks{n}.h5"
+        cmd = [str(BIN / "rvelab"), "run", str(path), "--out", str(out), "--no-plot"]
+        if n > 1:
+            cmd = [str(BIN / "mpiexec"), "-n", str(n)] + cmd
+        env = {k: v for k, v in os.environ.items() if not k.startswith(("PMI_", "OMPI_"))}
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, env=env)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        with h5py.File(out) as h5:
+            assert h5.attrs["ranks"] == n
+            results[n] = {k: h5["fe2"][k][()] for k in ("P", "d", "load", "macro_iterations")}
+    for k in results[1]:
+        assert np.array_equal(results[1][k], results[2][k]), k
+
+
+def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
+    from rvelab.fe2.solver import Interrupted, run_fe2
+
+    scene = load_scene(square_scene(tmp_path, load_steps=3))
+    full = run_fe2(scene, tmp_path / "full.h5", progress=lambda *a: None)
+
+    def stop_after_step_1(line):
+        if "load step 1/" in line:
+            raise KeyboardInterrupt
+
+    part = tmp_path / "part.h5"
+    with pytest.raises(Interrupted):
+        run_fe2(scene, part, progress=stop_after_step_1)
+    with h5py.File(part) as h5:
+        assert h5["fe2"]["F"].shape[0] == 2 and h5["checkpoint"].attrs["step"] == 1
+    run_fe2(scene, part, resume=True, progress=lambda *a: None)
+    with h5py.File(full) as a, h5py.File(part) as b:
+        assert b["fe2"]["F"].shape[0] == a["fe2"]["F"].shape[0] == 4
+        for k in ("P", "d", "load"):
+            x, y = a["fe2"][k][()], b["fe2"][k][()]
+            assert np.abs(x - y).max() <= 1e-10 * np.abs(x).max(), k
+
+
+# Peak loads of the reduced square specimen (fe2-square-quick.toml) for packing seeds 3
+# and 4, measured with benchmarks/fe2_schemes.py --seeds 3 4: the seed-to-seed spread is
+# the tolerance of this pin.
+PEAK_SEED_3, PEAK_SEED_4 = 1279.79, 1133.74
+
+
+def test_square_specimen_peak_load_within_the_seed_spread(tmp_path):
+    from rvelab.fe2.solver import run_fe2
+
+    scene = load_scene(SCENES / "fe2-square-quick.toml")
+    out = run_fe2(scene, tmp_path / "square.h5", progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        g = h5["fe2"]
+        load, d = g["load"][()], g["displacement"][()]
+        assert np.all(g["converged"][()] == 1)
+        assert np.isclose(d[-1], scene["macro"]["displacement"])
+    peak = int(np.argmax(load))
+    assert 0 < peak < len(load) - 1 and load[-1] < 0.95 * load[peak]  # a peak, then softening
+    mean, spread = 0.5 * (PEAK_SEED_3 + PEAK_SEED_4), abs(PEAK_SEED_3 - PEAK_SEED_4)
+    assert abs(load[peak] - mean) <= spread
+
+
+# -- scene errors ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("edit, message", [
+    (("problem = \"square\"", "problem = \"cube\""), "[macro] problem must be one of patch, square, biaxial"),
+    (("dimension = 2", "dimension = 3"), "must be 2D"),
+    (("scheme = \"staggered\"", "scheme = \"lazy\""), "[coupling] scheme must be nested or staggered"),
+    (("element", "element"), None),
+])
+def test_fe2_scene_errors_name_the_key_and_the_allowed_values(tmp_path, edit, message):
+    text = (SCENES / "fe2-square-quick.toml").read_text().replace(*edit)
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    if message is None:
+        assert load_scene(path).kind == "fe2"
+        return
+    with pytest.raises(SetupError) as err:
+        load_scene(path)
+    assert message in str(err.value) and str(path) in str(err.value)
