@@ -29,7 +29,7 @@ def test_every_shipped_scene_is_valid():
     assert len(paths) >= 3
     for path in paths:
         scene = load_scene(path)
-        assert scene.kind in ("granular", "atomistic")
+        assert scene.kind in ("granular", "atomistic", "fe2")
 
 
 def test_unknown_key_names_the_key_the_section_and_the_file(tmp_path):
