@@ -230,11 +230,13 @@ class FE2Run:
             if self.scheme == "staggered":
                 ke = self.farm.kinetic_energies()
                 micro_max = np.maximum(micro_max, ke)
-                micro_ok = bool(np.all((ke <= self.micro.tol * micro_max) | (micro_max <= 1e-24)))
+                # every RVE against the largest kinetic energy any RVE had in this load step:
+                # an RVE the step barely excited has nothing to relax
+                micro_ok = bool(ke.max() <= self.micro.tol * micro_max.max())
             # a state already in equilibrium moves at round-off level (a patch test)
             at_rest = np.max(np.abs((fext - fint)[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
-                mr = float(np.max(ke / np.maximum(micro_max, 1e-300))) if self.scheme == "staggered" else 0.0
+                mr = float(ke.max() / micro_max.max()) if self.scheme == "staggered" else 0.0
                 self.say(f"  it {it}: E_kin/E_max {ratio:.3e}  micro {mr:.3e}  alpha {s.alpha:.3g}  "
                          f"dt {s.dt:.3g}  |r| {np.max(np.abs((fext - fint)[self.free])):.3g}")
             if (it >= m["min_iterations"] and ratio <= m["tol"] or at_rest) and micro_ok:
