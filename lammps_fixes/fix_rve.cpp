@@ -36,8 +36,9 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
-    eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1), inertia_flag(0), rotation_flag(0),
-    centroid_flag(-1), guard_warn(0), reduced(0), computed(0), orientations_pending(0), step_dt(0.0), nframe(0), f_variable(0), f_stale(1),
+    eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1),
+    inertia_flag(0), rotation_flag(0), centroid_flag(-1), guard_warn(0), reduced(0), computed(0),
+    orientations_pending(0), step_dt(0.0), f_version(0), nframe(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
 }
@@ -122,6 +123,8 @@ void FixRVE::construct(int narg, char **arg)
   read_frame(file);
   nrve = (int) frame.rves.size();
   nframe = (int) frame.atoms.size();
+  frame_rve.resize(nframe);
+  for (int q = 0; q < nframe; q++) frame_rve[q] = frame.atoms[q].rve;
   fspec.assign(nrve, fall);
   f_variable = !fall.constant();
   if (!f_variable) check_F(fall.value, -1);
@@ -143,6 +146,9 @@ void FixRVE::construct(int narg, char **arg)
   centroid_k.assign(nrve, 0.0);
   centroid_mass.assign(nrve, 0.0);
   centroid_ref.assign(3 * nrve, 0.0);
+  centroid_xc.assign(3 * nrve, 0.0);
+  centroid_d.assign(3 * nrve, 0.0);
+  centroid_scale.assign(nframe, 0.0);
 
   // outputs: scalar = penalty energy, vector = outputs of RVE 1, array = one row per RVE
   scalar_flag = 1;
@@ -378,6 +384,7 @@ void FixRVE::init()
   std::vector<Mode> modes;
   penalty_modes(modes);
   choose_penalties(modes);
+  f_version++;    // the reference was gathered anew
   // the minimizer takes no time steps: only runs are guarded
   if (update->whichflag == 1) check_stability(modes);
 }
@@ -415,6 +422,10 @@ void FixRVE::choose_penalties(const std::vector<Mode> &modes)
                      "{} mode)\n", id, style, eps_c, name_c);
   }
   for (int k = 0; k < nrve; k++) centroid_k[k] = centroid_mass[k] * eps_f * lam_f;
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    centroid_scale[q] = centroid_k[k] * mframe[q] / centroid_mass[k];
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -491,12 +502,29 @@ void FixRVE::gather_current(bool orientations)
     x = gather_buf.data();
     q = x + 3 * nframe;
   }
-  for (size_t n = 0; n < frame_local.size(); n++) {
-    const int i = frame_local[n], m = frame_local_q[n];
-    unwrapped(i, &x[3 * m]);
-    if (orientations_pending) advance_orientation(i);
-    if (orientations)
-      for (int c = 0; c < 4; c++) q[4 * m + c] = state[i][QW + c];
+  const Unwrapper unwrap = unwrapper();
+  const int n = (int) frame_local.size();
+  const int *local = frame_local.data(), *index = frame_local_q.data();
+  double *const *st = state;
+  double *const *omega = atom->omega;
+  const bool advance = orientations_pending, planar = (dim == 2);
+  const double dt = step_dt;
+  for (int j = 0; j < n; j++) {
+    const int i = local[j], m = index[j];
+    unwrap(i, &x[3 * m]);
+    double *qi = st[i] + QW;
+    if (advance) {
+      const double *om = omega[i];
+      const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
+      quat_advance(qi, w, dt);
+    }
+    if (orientations) {
+      double *qm = &q[4 * m];
+      qm[0] = qi[0];
+      qm[1] = qi[1];
+      qm[2] = qi[2];
+      qm[3] = qi[3];
+    }
   }
   if (serial) return;
   MPI_Allreduce(x, xframe.data(), 3 * nframe, MPI_DOUBLE, MPI_SUM, world);
@@ -510,12 +538,24 @@ void FixRVE::gather_current(bool orientations)
    uniform translation is a null vector of the link and traction operators.
 ------------------------------------------------------------------------- */
 
-void FixRVE::centroid_offsets(std::vector<double> &d) const
+void FixRVE::centroid_offsets(std::vector<double> &d)
 {
-  std::vector<double> xc(3 * nrve, 0.0);
-  for (int q = 0; q < nframe; q++) {
-    const int k = frame.atoms[q].rve;
-    for (int c = 0; c < 3; c++) xc[3 * k + c] += mframe[q] * xframe[3 * q + c];
+  std::vector<double> &xc = centroid_xc;
+  std::fill(xc.begin(), xc.end(), 0.0);
+  const double *xf = xframe.data(), *mf = mframe.data();
+  if (nrve == 1) {
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+    for (int q = 0; q < nframe; q++) {
+      s0 += mf[q] * xf[3 * q];
+      s1 += mf[q] * xf[3 * q + 1];
+      s2 += mf[q] * xf[3 * q + 2];
+    }
+    xc[0] = s0, xc[1] = s1, xc[2] = s2;
+  } else {
+    for (int q = 0; q < nframe; q++) {
+      const int k = frame_rve[q];
+      for (int c = 0; c < 3; c++) xc[3 * k + c] += mf[q] * xf[3 * q + c];
+    }
   }
   d.assign(3 * nrve, 0.0);
   for (int k = 0; k < nrve; k++) {
@@ -527,53 +567,68 @@ void FixRVE::centroid_offsets(std::vector<double> &d) const
   }
 }
 
-void FixRVE::add_centroid_forces()
-{
-  if (centroid_flag != 1) return;
-  std::vector<double> d;
-  centroid_offsets(d);
-  for (int q = 0; q < nframe; q++) {
-    const int k = frame.atoms[q].rve;
-    const double s = centroid_k[k] * mframe[q] / centroid_mass[k];
-    for (int c = 0; c < 3; c++) aframe[3 * q + c] -= s * d[3 * k + c];
-  }
-}
-
 void FixRVE::tally_centroid_energy()
 {
   if (centroid_flag != 1) return;
-  std::vector<double> d;
-  centroid_offsets(d);
+  centroid_offsets(centroid_d);
   for (int k = 0; k < nrve; k++) {
-    const double *dk = &d[3 * k];
+    const double *dk = &centroid_d[3 * k];
     tally_energy(k, 0.5 * centroid_k[k] * (dk[0] * dk[0] + dk[1] * dk[1] + dk[2] * dk[2]));
   }
 }
 
 /* ----------------------------------------------------------------------
-   add the gathered constraint forces (and torques) to the owned frame atoms
+   add the gathered constraint forces aframe (and torques tframe) and the
+   centroid spring's forces (from centroid_d, which apply_constraint() set by
+   centroid_offsets()) to the owned frame atoms, in one pass
 ------------------------------------------------------------------------- */
 
 void FixRVE::apply_frame_forces(bool torques)
 {
-  double **f = atom->f;
-  double **torque = atom->torque;
-  for (size_t n = 0; n < frame_local.size(); n++) {
-    const int i = frame_local[n], q = frame_local_q[n];
-    const double *a = &aframe[3 * q];
-    for (int c = 0; c < 3; c++) f[i][c] += a[c];
+  double *const *f = atom->f;
+  double *const *torque = atom->torque;
+  const int n = (int) frame_local.size();
+  const int *local = frame_local.data(), *index = frame_local_q.data(), *rve = frame_rve.data();
+  const double *af = aframe.data(), *tf = tframe.data();
+  const double *cd = centroid_d.data(), *scale = centroid_scale.data();
+  const bool planar = (dim == 2), centroid = (centroid_flag == 1);
+  for (int j = 0; j < n; j++) {
+    const int i = local[j], q = index[j];
+    const double *a = &af[3 * q];
+    double *fi = f[i];
+    if (centroid) {
+      const double s = scale[q], *d = &cd[3 * rve[q]];
+      fi[0] += a[0] - s * d[0];
+      fi[1] += a[1] - s * d[1];
+      fi[2] += a[2] - s * d[2];
+    } else {
+      fi[0] += a[0];
+      fi[1] += a[1];
+      fi[2] += a[2];
+    }
     if (torques) {
-      const double *t = &tframe[3 * q];
-      if (dim == 2) torque[i][2] += t[2];
-      else
-        for (int c = 0; c < 3; c++) torque[i][c] += t[c];
+      const double *t = &tf[3 * q];
+      double *ti = torque[i];
+      if (!planar) {
+        ti[0] += t[0];
+        ti[1] += t[1];
+      }
+      ti[2] += t[2];
     }
   }
 }
 
+// support sums of aframe plus the centroid forces over all frame atoms
 void FixRVE::tally_frame_support()
 {
-  for (int q = 0; q < nframe; q++) tally_support(frame.atoms[q].rve, &aframe[3 * q], &xframe[3 * q]);
+  const bool centroid = (centroid_flag == 1);
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame_rve[q];
+    double a[3] = {aframe[3 * q], aframe[3 * q + 1], aframe[3 * q + 2]};
+    if (centroid)
+      for (int c = 0; c < 3; c++) a[c] -= centroid_scale[q] * centroid_d[3 * k + c];
+    tally_support(k, a, &xframe[3 * q]);
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -660,6 +715,7 @@ void FixRVE::evaluate_F()
   }
   if (f_variable) modify->addstep_compute(update->ntimestep + 1);
   f_stale = 0;
+  f_version++;
 }
 
 /* ----------------------------------------------------------------------

@@ -123,10 +123,13 @@ class FixRVE : public Fix {
   std::vector<double> xframe, qframe;        // current unwrapped positions M x 3, orientations M x 4
   std::vector<double> gather_buf;            // this rank's share before the reduction
   std::vector<double> Xframe, mframe, rframe;    // reference positions, masses, radii
+  std::vector<int> frame_rve;                // RVE of each frame atom (frame.atoms[q].rve)
   std::vector<double> aframe, tframe;        // constraint forces and torques to apply, M x 3
   std::vector<double> centroid_k;            // centroid spring stiffness per RVE
   std::vector<double> centroid_mass;         // frame mass per RVE
   std::vector<double> centroid_ref;          // mass-weighted reference frame centroid, nrve x 3
+  std::vector<double> centroid_xc, centroid_d;    // work space of centroid_offsets(), nrve x 3
+  std::vector<double> centroid_scale;        // centroid_k m_q / frame mass, per frame atom
 
   // a penalty mode: omega^2 = eps * lambda (eps = eps_c if rotational, else eps_f)
   struct Mode {
@@ -157,31 +160,41 @@ class FixRVE : public Fix {
 
   // helpers for apply_constraint() and tally_outputs()
   // post_force of a run step: the frame orientations have not yet been turned
-  // by this step's omega; apply_constraint() turns each one (advance_orientation)
-  // in the same pass that reads it, so the atom's data are loaded once
+  // by this step's omega; apply_constraint() turns each one (RVEMath::quat_advance
+  // with omega, in 2D only its z component) in the same pass that reads it, so
+  // the atom's data are loaded once (gather_current() for P, the force loop of D)
   // Done in post_force rather than post_integrate: omega is the same there (it
   // changes again only in final_integrate).
   int orientations_pending;
   double step_dt;    // the timestep of this post_force
-  void advance_orientation(int i)
-  {
-    const double *om = atom->omega[i];
-    const double w[3] = {dim == 2 ? 0.0 : om[0], dim == 2 ? 0.0 : om[1], om[2]};
-    RVEMath::quat_advance(&state[i][QW], w, step_dt);
-  }
-  // unwrapped position of local atom i (inline: it runs for every frame atom every step)
-  void unwrapped(int i, double *xu) const
-  {
-    const double *x = atom->x[i];
-    const imageint im = atom->image[i];
-    if (domain->triclinic) {
-      domain->unmap(x, im, xu);
-      return;
+  // unwrapped positions of local atoms, with the box read once per loop rather
+  // than once per atom (the per-step loops over the frame atoms use it)
+  struct Unwrapper {
+    double *const *x;
+    const imageint *image;
+    Domain *domain;
+    double prd[3];
+    bool triclinic;
+    void operator()(int i, double *xu) const
+    {
+      const double *xi = x[i];
+      const imageint im = image[i];
+      if (triclinic) {
+        domain->unmap(xi, im, xu);
+        return;
+      }
+      xu[0] = xi[0] + prd[0] * (double) ((int) (im & IMGMASK) - IMGMAX);
+      xu[1] = xi[1] + prd[1] * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
+      xu[2] = xi[2] + prd[2] * (double) ((int) (im >> IMG2BITS) - IMGMAX);
     }
-    xu[0] = x[0] + domain->xprd * (double) ((int) (im & IMGMASK) - IMGMAX);
-    xu[1] = x[1] + domain->yprd * (double) ((int) (im >> IMGBITS & IMGMASK) - IMGMAX);
-    xu[2] = x[2] + domain->zprd * (double) ((int) (im >> IMG2BITS) - IMGMAX);
+  };
+  Unwrapper unwrapper() const
+  {
+    return {atom->x, atom->image, domain, {domain->xprd, domain->yprd, domain->zprd},
+            domain->triclinic != 0};
   }
+  // unwrapped position of local atom i
+  void unwrapped(int i, double *xu) const { unwrapper()(i, xu); }
   // O + F (X - O) of local atom i
   void target_position(int i, double *xt) const
   {
@@ -191,15 +204,21 @@ class FixRVE : public Fix {
     RVEMath::matvec3(&fbar[9 * k], d, xt);
     for (int c = 0; c < 3; c++) xt[c] += o[c];
   }
+  // counts the evaluations of F (and init()), so a derived class can keep
+  // quantities that depend only on F and the reference and redo them only
+  // when this changes
+  long f_version;
   void tally_support(int k, const double *a, const double *xu);
   void tally_energy(int k, double e) { acc[NACC * k + AENERGY] += e; }
   void tally_max(int k, int which, double v);
   void gather_current(bool orientations);    // xframe (and qframe) from the owned frame atoms
-  void centroid_offsets(std::vector<double> &d) const;    // x_c - O - F (X_c - O) per RVE
-  void add_centroid_forces();                // spring holding each RVE's frame centroid at F X_c
+  void centroid_offsets(std::vector<double> &d);    // x_c - O - F (X_c - O) per RVE
   void tally_centroid_energy();              // its energy
-  void apply_frame_forces(bool torques);     // add aframe (tframe) to the owned atoms
-  void tally_frame_support();                // sum aframe (x) (xframe - O) over all frame atoms
+  // add aframe (tframe) and the centroid forces to the owned atoms; the
+  // centroid spring holds each RVE's frame centroid at F X_c, its forces come
+  // from centroid_d, which apply_constraint() sets first (centroid_offsets())
+  void apply_frame_forces(bool torques);
+  void tally_frame_support();                // sum (aframe + centroid forces) (x) (xframe - O)
   static double inertia(double m, double r) { return 0.4 * m * r * r; }    // solid sphere
 
   const char *style_name() const { return style; }

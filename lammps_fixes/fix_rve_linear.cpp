@@ -20,7 +20,8 @@ static constexpr int ROT_UNSET = -1;
 
 /* ---------------------------------------------------------------------- */
 
-FixRVELinear::FixRVELinear(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, narg, arg), rotate(ROT_UNSET)
+FixRVELinear::FixRVELinear(LAMMPS *lmp, int narg, char **arg) :
+    FixRVE(lmp, narg, arg), rotate(ROT_UNSET), target_version(-1)
 {
   construct(narg, arg);
   // the thesis holds frame orientations fixed; atoms without rotation have nothing to hold
@@ -55,16 +56,67 @@ int FixRVELinear::parse_keyword(int iarg, int narg, char **arg)
 
 void FixRVELinear::apply_constraint()
 {
-  double **f = atom->f;
-  double **torque = atom->torque;
-  for (int i : frame_local) {
-    if (orientations_pending) advance_orientation(i);
-    double a[3], tq[3], r2, s2;
-    penalty_of(i, a, tq, r2, s2);
-    for (int c = 0; c < 3; c++) f[i][c] += a[c];
-    if (rotation_flag)
-      for (int c = (dim == 2 ? 2 : 0); c < 3; c++) torque[i][c] += tq[c];
+  update_targets();
+  // one pass over the owned frame atoms: turn the orientation by this step's
+  // omega, then the penalty of penalty_of() written out
+  double *const *f = atom->f;
+  double *const *torque = atom->torque;
+  double *const *omega = atom->omega;
+  double *const *st = state;
+  const Unwrapper unwrap = unwrapper();
+  const int n = (int) frame_local.size();
+  const int *local = frame_local.data(), *index = frame_local_q.data();
+  const double *xt = xtarget.data(), *qt = fbar_qrot.data();
+  const double ef = eps_f, ec2 = 2.0 * eps_c, dt = step_dt;
+  const bool advance = orientations_pending, planar = (dim == 2);
+  const int rot = rotation_flag ? rotate : ROT_FREE;
+  for (int j = 0; j < n; j++) {
+    const int i = local[j];
+    const double *t = &xt[3 * index[j]];
+    double xu[3];
+    unwrap(i, xu);
+    double *fi = f[i];
+    fi[0] -= ef * (xu[0] - t[0]);
+    fi[1] -= ef * (xu[1] - t[1]);
+    fi[2] -= ef * (xu[2] - t[2]);
+    if (rot == ROT_FREE) continue;
+    double *qi = st[i] + QW;
+    if (advance) {
+      const double *om = omega[i];
+      const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
+      quat_advance(qi, w, dt);
+    }
+    // torque -2 eps_c w v of the relative rotation (w, v) (rotation_penalty())
+    double qrel[4];
+    const double *q = qi;
+    if (rot == ROT_MACRO) {
+      quat_mul_conj(qi, &qt[4 * ((int) st[i][RVE] - 1)], qrel);
+      q = qrel;
+    }
+    const double g = ec2 * q[0];
+    double *ti = torque[i];
+    if (!planar) {
+      ti[0] -= g * q[1];
+      ti[1] -= g * q[2];
+    }
+    ti[2] -= g * q[3];
   }
+}
+
+// O + F (X_q - O) of every frame atom, redone only when F or the reference changed
+void FixRVELinear::update_targets()
+{
+  if (target_version == f_version) return;
+  xtarget.resize(3 * nframe);
+  for (int q = 0; q < nframe; q++) {
+    const int k = frame.atoms[q].rve;
+    const double *o = frame.rves[k].origin;
+    const double d[3] = {Xframe[3 * q] - o[0], Xframe[3 * q + 1] - o[1], Xframe[3 * q + 2] - o[2]};
+    double *t = &xtarget[3 * q];
+    matvec3(&fbar[9 * k], d, t);
+    for (int c = 0; c < 3; c++) t[c] += o[c];
+  }
+  target_version = f_version;
 }
 
 void FixRVELinear::tally_outputs()

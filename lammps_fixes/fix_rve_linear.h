@@ -24,10 +24,13 @@ class FixRVELinear : public FixRVE {
  protected:
   enum { ROT_FIXED, ROT_MACRO, ROT_FREE };
   int rotate;    // frame orientation held at identity, at the rotation of F, or free
+  std::vector<double> xtarget;    // O + F (X_q - O) per frame atom, M x 3 (update_targets())
+  long target_version;            // f_version xtarget was computed for
 
   int parse_keyword(int, int, char **) override;
   const char *extra_keywords() const override { return ", rotate"; }
   void apply_constraint() override;
+  void update_targets();
   void tally_outputs() override;
   double penalty_of(int i, double *a, double *tq, double &r2, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;

@@ -23,7 +23,7 @@ using namespace RVEMath;
 /* ---------------------------------------------------------------------- */
 
 FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
-    FixRVE(lmp, narg, arg), rotate(ROT_UNSET)
+    FixRVE(lmp, narg, arg), rotate(ROT_UNSET), link_version(-1)
 {
   centroid_flag = 1;
   construct(narg, arg);
@@ -53,16 +53,13 @@ FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
 }
 
 /* ----------------------------------------------------------------------
-   the reference lattice vectors follow the reference positions
+   the link targets F (X+ - X-) follow the reference positions
 ------------------------------------------------------------------------- */
 
 void FixRVEPeriodic::init()
 {
   FixRVE::init();
-  link_dX.resize(3 * link_minus.size());
-  for (size_t l = 0; l < link_minus.size(); l++)
-    for (int c = 0; c < 3; c++)
-      link_dX[3 * l + c] = Xframe[3 * link_plus[l] + c] - Xframe[3 * link_minus[l] + c];
+  link_version = -1;
 }
 
 /* ----------------------------------------------------------------------
@@ -91,24 +88,55 @@ int FixRVEPeriodic::parse_keyword(int iarg, int narg, char **arg)
 void FixRVEPeriodic::apply_constraint()
 {
   gather_current(rotation_flag);
+  update_link_targets();
+  if (centroid_flag == 1) centroid_offsets(centroid_d);
   std::fill(aframe.begin(), aframe.end(), 0.0);
   std::fill(tframe.begin(), tframe.end(), 0.0);
+  // one pass over the links on the gathered arrays, the penalty written out
+  // (link_penalty() is the same for the outputs)
   const int nlink = (int) link_minus.size();
+  const int *lm = link_minus.data(), *lp = link_plus.data();
+  const double *fdx = link_fdX.data(), *xf = xframe.data(), *qf = qframe.data();
+  double *af = aframe.data(), *tf = tframe.data();
+  const double ef = eps_f, ec2 = 2.0 * eps_c;
+  const bool planar = (dim == 2), rotations = rotation_flag;
   for (int l = 0; l < nlink; l++) {
-    const int m = link_minus[l], p = link_plus[l];
-    double r[3], tq[3], s2;
-    link_penalty(l, r, tq, s2);
-    // tq lies along the rotation axis of qrel, which the rotation leaves
-    // unchanged, so the torque on - is exactly -tq
-    for (int c = 0; c < 3; c++) {
-      aframe[3 * p + c] -= eps_f * r[c];
-      aframe[3 * m + c] += eps_f * r[c];
-      tframe[3 * p + c] += tq[c];
-      tframe[3 * m + c] -= tq[c];
-    }
+    const int m = lm[l], p = lp[l];
+    const double *xp = &xf[3 * p], *xm = &xf[3 * m], *d = &fdx[3 * l];
+    const double a0 = ef * (xp[0] - xm[0] - d[0]), a1 = ef * (xp[1] - xm[1] - d[1]);
+    const double a2 = planar ? 0.0 : ef * (xp[2] - xm[2] - d[2]);
+    double *ap = &af[3 * p], *am = &af[3 * m];
+    ap[0] -= a0, ap[1] -= a1, ap[2] -= a2;
+    am[0] += a0, am[1] += a1, am[2] += a2;
+    if (!rotations) continue;
+    // qrel = q+ q-^*; torque -2 eps_c w v on + (rotation_penalty()). It lies
+    // along the rotation axis of qrel, which the rotation leaves unchanged, so
+    // the torque on - is exactly its opposite
+    const double *a = &qf[4 * p], *b = &qf[4 * m];
+    const double w = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    const double v0 = -a[0] * b[1] + a[1] * b[0] - a[2] * b[3] + a[3] * b[2];
+    const double v1 = -a[0] * b[2] + a[1] * b[3] + a[2] * b[0] - a[3] * b[1];
+    const double v2 = -a[0] * b[3] - a[1] * b[2] + a[2] * b[1] + a[3] * b[0];
+    const double g = ec2 * w;
+    double *tp = &tf[3 * p], *tm = &tf[3 * m];
+    tp[0] -= g * v0, tp[1] -= g * v1, tp[2] -= g * v2;
+    tm[0] += g * v0, tm[1] += g * v1, tm[2] += g * v2;
   }
-  add_centroid_forces();
   apply_frame_forces(rotation_flag);
+}
+
+// F (X+ - X-) of every link, redone only when F or the reference changed
+void FixRVEPeriodic::update_link_targets()
+{
+  if (link_version == f_version) return;
+  const int nlink = (int) link_minus.size();
+  link_fdX.resize(3 * nlink);
+  for (int l = 0; l < nlink; l++) {
+    double dX[3];
+    for (int c = 0; c < 3; c++) dX[c] = Xframe[3 * link_plus[l] + c] - Xframe[3 * link_minus[l] + c];
+    matvec3(&fbar[9 * link_rve[l]], dX, &link_fdX[3 * l]);
+  }
+  link_version = f_version;
 }
 
 /* ----------------------------------------------------------------------
@@ -119,6 +147,7 @@ void FixRVEPeriodic::apply_constraint()
 void FixRVEPeriodic::tally_outputs()
 {
   if (comm->me != 0) return;
+  update_link_targets();
   const int nlink = (int) link_minus.size();
   for (int l = 0; l < nlink; l++) {
     const int k = link_rve[l];
@@ -138,8 +167,7 @@ void FixRVEPeriodic::tally_outputs()
 double FixRVEPeriodic::link_penalty(int l, double *r, double *tq, double &s2) const
 {
   const int m = link_minus[l], p = link_plus[l];
-  double fdX[3];
-  matvec3(&fbar[9 * link_rve[l]], &link_dX[3 * l], fdX);
+  const double *fdX = &link_fdX[3 * l];
   for (int c = 0; c < 3; c++) r[c] = xframe[3 * p + c] - xframe[3 * m + c] - fdX[c];
   if (dim == 2) r[2] = 0.0;
   tq[0] = tq[1] = tq[2] = 0.0;

@@ -29,11 +29,13 @@ class FixRVEPeriodic : public FixRVE {
   std::vector<int> link_minus;       // frame index of the - atom of each link
   std::vector<int> link_plus;        // frame index of the + atom
   std::vector<int> link_rve;         // RVE of each link
-  std::vector<double> link_dX;       // reference lattice vector X+ - X- of each link, set in init()
+  std::vector<double> link_fdX;      // F (X+ - X-) of each link (update_link_targets())
+  long link_version;                 // f_version link_fdX was computed for
 
   int parse_keyword(int, int, char **) override;
   const char *extra_keywords() const override { return ", rotate"; }
   void apply_constraint() override;
+  void update_link_targets();
   void tally_outputs() override;
   double link_penalty(int l, double *r, double *tq, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;

@@ -44,6 +44,9 @@ FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, 
                  "current volume is the one enclosed by the frame surface (Facets section)", id,
                  frame.file, k + 1);
   }
+  frame_area.resize(3 * nframe);
+  for (int q = 0; q < nframe; q++)
+    for (int c = 0; c < 3; c++) frame_area[3 * q + c] = frame.atoms[q].area[c];
   volume_now.assign(nrve, 0.0);
   for (int k = 0; k < nrve; k++) volume_now[k] = frame.rves[k].volume;
   volume_stale = 0;
@@ -103,27 +106,60 @@ void FixRVETraction::init()
 void FixRVETraction::apply_constraint()
 {
   gather_current(false);
-  gmat.assign(9 * nrve, 0.0);
-  for (int q = 0; q < nframe; q++) {
-    const int k = frame.atoms[q].rve;
-    const double *o = frame.rves[k].origin;
-    const double *a = frame.atoms[q].area;
-    for (int r = 0; r < 3; r++)
-      for (int c = 0; c < 3; c++) gmat[9 * k + 3 * r + c] += (xframe[3 * q + r] - o[r]) * a[c];
-  }
-  for (int k = 0; k < nrve; k++)
-    for (int j = 0; j < 9; j++) {
-      gmat[9 * k + j] -= frame.rves[k].volume * fbar[9 * k + j];
-      if (dim == 2 && (j == 2 || j == 5 || j >= 6)) gmat[9 * k + j] = 0.0;
-    }
-  for (int q = 0; q < nframe; q++) {
-    double ga[3];
-    matvec3(&gmat[9 * frame.atoms[q].rve], frame.atoms[q].area, ga);
-    for (int c = 0; c < 3; c++) aframe[3 * q + c] = -eps_f * ga[c];
-  }
+  compute_gmat();
   volume_stale = 1;    // computed from xframe when an output asks for it
-  add_centroid_forces();
-  apply_frame_forces(false);
+  if (centroid_flag == 1) centroid_offsets(centroid_d);
+  // a_q = -eps_f G A_q plus the centroid force, straight onto the owned frame
+  // atoms (tally_outputs() fills aframe for all of them when asked)
+  double *const *f = atom->f;
+  const int n = (int) frame_local.size();
+  const int *local = frame_local.data(), *index = frame_local_q.data(), *rve = frame_rve.data();
+  const double *area = frame_area.data(), *g = gmat.data();
+  const double *cd = centroid_d.data(), *scale = centroid_scale.data();
+  const double ef = eps_f;
+  const bool centroid = (centroid_flag == 1);
+  for (int j = 0; j < n; j++) {
+    const int i = local[j], q = index[j], k = rve[q];
+    const double *a = &area[3 * q], *gk = &g[9 * k];
+    double t[3];
+    for (int r = 0; r < 3; r++)
+      t[r] = -ef * (gk[3 * r] * a[0] + gk[3 * r + 1] * a[1] + gk[3 * r + 2] * a[2]);
+    if (centroid)
+      for (int r = 0; r < 3; r++) t[r] -= scale[q] * cd[3 * k + r];
+    double *fi = f[i];
+    fi[0] += t[0];
+    fi[1] += t[1];
+    fi[2] += t[2];
+  }
+}
+
+// G = sum_q (x_q - O) (x) A_q - |V| F of every RVE from the gathered frame
+void FixRVETraction::compute_gmat()
+{
+  std::fill(gmat.begin(), gmat.end(), 0.0);
+  const double *xf = xframe.data(), *area = frame_area.data();
+  const int *rve = frame_rve.data();
+  // runs of frame atoms of one RVE (usually one run each), summed in registers
+  for (int q = 0; q < nframe;) {
+    const int k = rve[q];
+    const double *o = frame.rves[k].origin;
+    double g[9] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    for (; q < nframe && rve[q] == k; q++) {
+      const double *a = &area[3 * q], *x = &xf[3 * q];
+      for (int r = 0; r < 3; r++) {
+        const double d = x[r] - o[r];
+        g[3 * r] += d * a[0];
+        g[3 * r + 1] += d * a[1];
+        g[3 * r + 2] += d * a[2];
+      }
+    }
+    for (int j = 0; j < 9; j++) gmat[9 * k + j] += g[j];
+  }
+  for (int kk = 0; kk < nrve; kk++)
+    for (int j = 0; j < 9; j++) {
+      gmat[9 * kk + j] -= frame.rves[kk].volume * fbar[9 * kk + j];
+      if (dim == 2 && (j == 2 || j == 5 || j >= 6)) gmat[9 * kk + j] = 0.0;
+    }
 }
 
 // from the gathered frame of this step, the same on all ranks: rank 0 tallies
@@ -136,6 +172,11 @@ void FixRVETraction::tally_outputs()
     const double v = frame.rves[k].volume;
     tally_energy(k, 0.5 * eps_f * g2);
     tally_max(k, MRESID2, g2 / (v * v));
+  }
+  for (int q = 0; q < nframe; q++) {
+    double ga[3];
+    matvec3(&gmat[9 * frame_rve[q]], &frame_area[3 * q], ga);
+    for (int c = 0; c < 3; c++) aframe[3 * q + c] = -eps_f * ga[c];
   }
   tally_centroid_energy();
   tally_frame_support();

@@ -28,10 +28,12 @@ class FixRVETraction : public FixRVE {
   std::vector<double> volume_now;                  // volume enclosed by the frame surface per RVE
   int volume_stale;                                // 1 if volume_now is older than xframe
   std::vector<double> gmat;                        // G of this step per RVE, nrve x 9
+  std::vector<double> frame_area;                  // A_q of every frame atom, M x 3
   std::vector<int> volume_warned;                  // 1 while RVE k's frame volume is <= 0 and said so
 
   void apply_constraint() override;
   void tally_outputs() override;
+  void compute_gmat();
   void penalty_modes(std::vector<Mode> &modes) override;
   double current_volume(int k) override;
   void enclosed_volumes(const std::vector<double> &x, std::vector<double> &vol) const;
