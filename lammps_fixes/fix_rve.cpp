@@ -36,7 +36,7 @@ static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
 
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
-    eps_c(0.0), eps_f_auto(1), eps_c_auto(1), remap_flag(1),
+    eps_c(0.0), min_det(DEFAULT_MIN_DET), eps_f_auto(1), eps_c_auto(1), remap_flag(1),
     inertia_flag(0), rotation_flag(0), centroid_flag(-1), guard_warn(0), reduced(0), computed(0),
     orientations_pending(0), step_dt(0.0), f_version(0), nframe(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
@@ -90,6 +90,12 @@ void FixRVE::construct(int narg, char **arg)
         eps_c_auto = 0;
         iarg++;
       }
+    } else if (key == "min_det") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " min_det", error);
+      min_det = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(min_det >= 0.0))
+        error->all(FLERR, "Fix {} ({}): min_det must be >= 0, got {}", id, style, arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "remap") {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " remap", error);
       remap_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -112,8 +118,8 @@ void FixRVE::construct(int narg, char **arg)
     } else {
       const int used = parse_keyword(iarg, narg, arg);
       if (used == 0)
-        error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, remap, "
-                   "inertia, stability{}{}", id, style, key, centroid_flag >= 0 ? ", centroid" : "",
+        error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, min_det, "
+                   "remap, inertia, stability{}{}", id, style, key, centroid_flag >= 0 ? ", centroid" : "",
                    extra_keywords());
       iarg += used;
     }
@@ -245,17 +251,28 @@ FixRVE::FSpec FixRVE::parse_F(int iarg, int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
-   a deformation gradient must have det F > 0 (and be planar in 2D);
-   k is the 0-based RVE, -1 if the same F goes to all
+   a deformation gradient must have det F > 0, must not be near-singular
+   (det F >= min_det), and must be planar in 2D; k is the 0-based RVE, -1 if
+   the same F goes to all
 ------------------------------------------------------------------------- */
 
 void FixRVE::check_F(const double *f, int k)
 {
   const std::string which = (k < 0 || nrve == 1) ? std::string() : fmt::format(" of RVE {}", k + 1);
+  const std::string fstr = fmt::format("F = [{} {} {}; {} {} {}; {} {} {}]", f[0], f[1], f[2], f[3],
+                                       f[4], f[5], f[6], f[7], f[8]);
   const double d = det3(f);
   if (!(d > 0.0))
-    error->all(FLERR, "Fix {} ({}): det F{} must be > 0, got {} (F = [{} {} {}; {} {} {}; {} {} {}])",
-               id, style, which, d, f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8]);
+    error->all(FLERR, "Fix {} ({}): det F{} must be > 0, got {} ({})", id, style, which, d, fstr);
+  if (d < min_det) {
+    const std::string rves = k >= 0 ? fmt::format("RVE {}", k + 1)
+        : nrve == 1                 ? std::string("RVE 1")
+                                    : fmt::format("RVEs 1..{} (the same F for all)", nrve);
+    error->all(FLERR, "Fix {} ({}): {}: det F = {:.6g} is below min_det = {:g} ({}); an F this "
+               "close to singular collapses the RVE to {:.3g} of its volume. Allowed: det F >= "
+               "min_det (keyword min_det, default {:g}; min_det 0 accepts every det F > 0)", id,
+               style, rves, d, min_det, fstr, d, DEFAULT_MIN_DET);
+  }
   if (dim == 2 && (f[2] != 0.0 || f[5] != 0.0 || f[6] != 0.0 || f[7] != 0.0 || f[8] != 1.0))
     error->all(FLERR, "Fix {} ({}): in 2D F13, F23, F31, F32 of F{} must be 0 and F33 = 1, got "
                "{} {} {} {} {}", id, style, which, f[2], f[5], f[6], f[7], f[8]);

@@ -94,6 +94,8 @@ class FixRVE : public Fix {
   std::vector<double> fbar_qrot;     // unit quaternion of the polar rotation of fbar, nrve x 4
 
   double eps_f, eps_c;     // translational and rotational penalty
+  double min_det;          // smallest det F accepted (keyword min_det)
+  static constexpr double DEFAULT_MIN_DET = 1.0e-2;
   int eps_f_auto;          // 1 until eps_f is chosen from the timestep
   int eps_c_auto;          // 1 until eps_c is chosen from eps_f and the frame radii
   int remap_flag;          // 1: affine map of all RVE atoms when F changes between runs

@@ -54,7 +54,10 @@ def set_F(lmp, fix_id, F, first=0):
     ----------
     F : array_like, (3, 3) or (n, 3, 3)
         One F for all RVEs from ``first`` on, or one per RVE. Each needs
-        det F > 0 (and F13 = F23 = F31 = F32 = 0, F33 = 1 in 2D).
+        det F >= the fix's min_det (default 0.01; always det F > 0), and
+        F13 = F23 = F31 = F32 = 0, F33 = 1 in 2D. A refused F raises
+        :class:`SetupError` with the fix's message (RVE, det F, the limit),
+        and no RVE's F is changed.
     """
     F = np.asarray(F, dtype=np.float64)
     if F.shape == (3, 3):

@@ -96,7 +96,8 @@ def check_hertz_timestep(dt, speed, E_eff, R_eff, m_eff, margin=1.0):
 def check_deformation(F, min_stretch=0.5, max_stretch=2.0, where="F"):
     """Refuse a deformation gradient that no RVE can be driven to in one step.
 
-    The rve fixes refuse only det F <= 0. A smaller principal stretch than
+    The rve fixes refuse only det F <= 0 and det F below their min_det
+    (default 0.01). A smaller principal stretch than
     ``min_stretch`` (default 0.5) or a larger one than ``max_stretch`` (2) maps
     nearest neighbours inside each other's cores or out of each other's
     cutoff in one affine remap: interaction energies are then enormous or
