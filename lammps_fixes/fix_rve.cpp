@@ -529,18 +529,20 @@ void FixRVE::gather_current(bool orientations)
   for (int j = 0; j < n; j++) {
     const int i = local[j], m = index[j];
     unwrap(i, &x[3 * m]);
-    double *qi = st[i] + QW;
+    if (!orientations && !advance) continue;
+    double *qi = st[i] + QW, qn[4];
     if (advance) {
       const double *om = omega[i];
       const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
-      quat_advance(qi, w, dt);
+      quat_advance(qi, w, dt, qn);
+    } else {
+      qn[0] = qi[0], qn[1] = qi[1], qn[2] = qi[2], qn[3] = qi[3];
     }
+    // both copies stored from registers
+    qi[0] = qn[0], qi[1] = qn[1], qi[2] = qn[2], qi[3] = qn[3];
     if (orientations) {
       double *qm = &q[4 * m];
-      qm[0] = qi[0];
-      qm[1] = qi[1];
-      qm[2] = qi[2];
-      qm[3] = qi[3];
+      qm[0] = qn[0], qm[1] = qn[1], qm[2] = qn[2], qm[3] = qn[3];
     }
   }
   if (serial) return;
@@ -753,7 +755,7 @@ void FixRVE::remap_atoms(const std::vector<double> &fold)
   double **x = atom->x;
   imageint *image = atom->image;
   const int *mask = atom->mask;
-  const imageint image0 = ((imageint) IMGMAX << IMG2BITS) | ((imageint) IMGMAX << IMGBITS) | IMGMAX;
+  const imageint image0 = IMAGE0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit) || state[i][RVE] <= 0.0) continue;
     const int k = (int) state[i][RVE] - 1;

@@ -169,6 +169,9 @@ class FixRVE : public Fix {
   // changes again only in final_integrate).
   int orientations_pending;
   double step_dt;    // the timestep of this post_force
+  // the image flags of an atom in the box itself (0 0 0)
+  static constexpr imageint IMAGE0 =
+      ((imageint) IMGMAX << IMG2BITS) | ((imageint) IMGMAX << IMGBITS) | IMGMAX;
   // unwrapped positions of local atoms, with the box read once per loop rather
   // than once per atom (the per-step loops over the frame atoms use it)
   struct Unwrapper {
@@ -181,6 +184,12 @@ class FixRVE : public Fix {
     {
       const double *xi = x[i];
       const imageint im = image[i];
+      if (im == IMAGE0) {    // in the image of the box (always so in a shrink-wrapped box)
+        xu[0] = xi[0];
+        xu[1] = xi[1];
+        xu[2] = xi[2];
+        return;
+      }
       if (triclinic) {
         domain->unmap(xi, im, xu);
         return;

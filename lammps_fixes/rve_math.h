@@ -145,22 +145,27 @@ inline void quat_mul_conj(const double *a, const double *b, double *c)
   quat_mul(a, bc, c);
 }
 
-// q <- exp(dt omega / 2) q: exact rotation by a spatial angular velocity held
-// constant over the step; renormalised once round-off has drifted |q|^2 by 1e-13.
-// Small half-angles h (the usual case) use the series of cos h and sin(h)/h,
-// exact to round-off for h < 1e-3 (first neglected term h^6/720), in Horner
-// form with multiplications only (it runs for every frame atom every step).
-inline void quat_advance(double *q, const double *omega, double dt)
+// out <- exp(dt omega / 2) q: exact rotation by a spatial angular velocity held
+// constant over the step; renormalised once round-off has drifted |q|^2 by 1e-13
+// (out may be q). Small half-angles h (the usual case) use the series of cos h
+// and sin(h)/h, exact to round-off for h < 1e-3 (first neglected term h^6/720),
+// in Horner form with multiplications only (it runs for every frame atom every
+// step; the factors of dt are loop invariants once inlined).
+inline void quat_advance(const double *q, const double *omega, double dt, double *out)
 {
   const double wx = omega[0], wy = omega[1], wz = omega[2];
+  const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
   const double w2 = wx * wx + wy * wy + wz * wz;
-  if (w2 == 0.0) return;
-  const double h2 = 0.25 * w2 * dt * dt;
+  if (w2 == 0.0) {
+    out[0] = q0, out[1] = q1, out[2] = q2, out[3] = q3;
+    return;
+  }
+  const double h2 = w2 * (0.25 * dt * dt);
   double c, s;    // cos h and sin(h) / |omega|
   if (h2 < 1.0e-6) {
     constexpr double i6 = 1.0 / 6.0, i24 = 1.0 / 24.0, i120 = 1.0 / 120.0;
     c = 1.0 - h2 * (0.5 - h2 * i24);
-    s = 0.5 * dt * (1.0 - h2 * (i6 - h2 * i120));
+    s = (0.5 * dt) * (1.0 - h2 * (i6 - h2 * i120));
   } else {
     const double w = std::sqrt(w2), half = 0.5 * w * dt;
     c = std::cos(half);
@@ -168,17 +173,21 @@ inline void quat_advance(double *q, const double *omega, double dt)
   }
   // (c, s omega) q, the Hamilton product written out
   const double sx = s * wx, sy = s * wy, sz = s * wz;
-  const double q0 = q[0], q1 = q[1], q2 = q[2], q3 = q[3];
   const double o0 = c * q0 - (sx * q1 + sy * q2 + sz * q3);
   const double o1 = c * q1 + sx * q0 + (sy * q3 - sz * q2);
   const double o2 = c * q2 + sy * q0 + (sz * q1 - sx * q3);
   const double o3 = c * q3 + sz * q0 + (sx * q2 - sy * q1);
   const double n2 = o0 * o0 + o1 * o1 + o2 * o2 + o3 * o3;
   const double n = std::fabs(n2 - 1.0) > 1.0e-13 ? 1.0 / std::sqrt(n2) : 1.0;
-  q[0] = o0 * n;
-  q[1] = o1 * n;
-  q[2] = o2 * n;
-  q[3] = o3 * n;
+  out[0] = o0 * n;
+  out[1] = o1 * n;
+  out[2] = o2 * n;
+  out[3] = o3 * n;
+}
+
+inline void quat_advance(double *q, const double *omega, double dt)
+{
+  quat_advance(q, omega, dt, q);
 }
 
 // exact rotation penalty c = eps (1 - cos theta) = 2 eps (1 - w^2) of a relative
