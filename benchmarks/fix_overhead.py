@@ -6,6 +6,9 @@ Scenes:
             a periodic RVE (rvelab.builders.granular, packing fraction 0.60) compressed
             by 3 % in every direction under P until it jams, then written out as the
             reference (frame re-referenced); NVE from a small velocity field
+  granular-fixonly  the dense packing without interactions (pair_style zero) and
+            with a small spin field, so the step is the integrator and the fix
+            alone and the fix's own cost is measured without pair work around it
 
 For each scene the runs without a fix and with rve/linear, rve/periodic and
 rve/traction are separate LAMMPS instances in one process, run in turn and
@@ -19,8 +22,8 @@ The second is the cost of the fix; the first also contains any change of the
 pair work (a free granular island slowly loses contacts, a held one does
 not). Medians over the repeats.
 
-    .venv/bin/python benchmarks/fix_overhead.py [--scene cu|granular|all] [--steps 500] [--repeats 3]
-                                                [--workdir DIR]
+    .venv/bin/python benchmarks/fix_overhead.py [--scene cu|granular|granular-loose|granular-fixonly|all]
+                                                [--steps 500] [--repeats 3] [--workdir DIR]
 """
 
 import os
@@ -63,7 +66,7 @@ def cu_scene(work):
     return rve, setup, {"rve/linear": "penalty 5.0", "rve/periodic": "penalty 5.0", "rve/traction": ""}, "rve.frame"
 
 
-def granular_scene(work, dense=True):
+def granular_scene(work, dense=True, fixonly=False):
     from rvelab.builders.granular import granular_rve, periodic_packing
 
     if (work / "rve.data").exists():  # a packing left by an earlier run (--workdir)
@@ -76,8 +79,18 @@ def granular_scene(work, dense=True):
         rve.write(work)
     if dense and not (work / "dense.data").exists():
         densify(work)
+    head = GRANULAR_HEAD.format(data=work / ('dense.data' if dense else 'rve.data'))
+    if fixonly:  # no contacts: pair_style zero; spins, so the frame orientations turn
+        head = head.replace("pair_style granular", "pair_style zero 0.5").replace(
+            "pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji",
+            "pair_coeff * *") + """
+        variable wx atom 1e-2*sin(1.1*x+0.3*y)
+        variable wy atom 1e-2*cos(0.9*y-0.4*z)
+        variable wz atom 1e-2*sin(0.7*z+0.2*x)
+        set group all omega v_wx v_wy v_wz
+"""
     setup = f"""
-        {GRANULAR_HEAD.format(data=work / ('dense.data' if dense else 'rve.data'))}
+        {head}
         variable vx atom 1e-3*sin(3.1*x+1.7*y)
         variable vy atom 1e-3*cos(2.3*y-1.1*z)
         variable vz atom 1e-3*sin(1.3*z+0.7*x)
@@ -176,13 +189,15 @@ def bench(name, scene, steps, repeats, workdir):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", choices=["cu", "granular", "granular-loose", "all"], default="all")
+    parser.add_argument("--scene", choices=["cu", "granular", "granular-loose", "granular-fixonly", "all"],
+                        default="all")
     parser.add_argument("--steps", type=int, default=500)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--workdir", help="keep the RVEs here and reuse a granular packing found there")
     args = parser.parse_args()
     scenes = {"cu": cu_scene, "granular": granular_scene,
-              "granular-loose": lambda work: granular_scene(work, dense=False)}
+              "granular-loose": lambda work: granular_scene(work, dense=False),
+              "granular-fixonly": lambda work: granular_scene(work, fixonly=True)}
     args.workdir = args.workdir or tempfile.mkdtemp()
     for name in (scenes if args.scene == "all" else [args.scene]):
         bench(name, scenes[name], args.steps, args.repeats, args.workdir or tempfile.mkdtemp())
