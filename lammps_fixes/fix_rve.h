@@ -126,7 +126,9 @@ class FixRVE : public Fix {
   std::vector<double> gather_buf;            // this rank's share before the reduction
   std::vector<double> Xframe, mframe, rframe;    // reference positions, masses, radii
   std::vector<int> frame_rve;                // RVE of each frame atom (frame.atoms[q].rve)
-  std::vector<double> aframe, tframe;        // constraint forces and torques to apply, M x 3
+  // constraint forces and torques of the frame atoms, M x 3 (P; S fills aframe
+  // only for the outputs, D uses neither)
+  std::vector<double> aframe, tframe;
   std::vector<double> centroid_k;            // centroid spring stiffness per RVE
   std::vector<double> centroid_mass;         // frame mass per RVE
   std::vector<double> centroid_ref;          // mass-weighted reference frame centroid, nrve x 3
