@@ -43,3 +43,6 @@ def test_sigterm_then_resume_gives_the_uninterrupted_result(tmp_path):
             assert sa.shape == sb.shape == (7, 3, 3)
             scale = np.abs(sa).max()
             np.testing.assert_allclose(sb, sa, rtol=0, atol=1e-6 * scale)
+            # contact losses are counted against the steps before the restart too
+            np.testing.assert_array_equal(b[c]["frame_lost_contacts"][:], a[c]["frame_lost_contacts"][:])
+            np.testing.assert_array_equal(b[c]["frame_contacts"][:], a[c]["frame_contacts"][:])

@@ -22,6 +22,8 @@ __all__ = [
     "SetupError",
     "ConvergenceError",
     "StabilityError",
+    "RVEWarning",
+    "ContactLossWarning",
     "RVEOutputs",
     "rve_outputs",
     "__version__",
@@ -34,6 +36,8 @@ _LAZY = {
     "SetupError": "rvelab.errors",
     "ConvergenceError": "rvelab.errors",
     "StabilityError": "rvelab.errors",
+    "RVEWarning": "rvelab.errors",
+    "ContactLossWarning": "rvelab.errors",
     "RVEOutputs": "rvelab.outputs",
     "rve_outputs": "rvelab.outputs",
 }

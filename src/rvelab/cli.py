@@ -148,7 +148,27 @@ def add_build_parser(sub):
     kinds.add_parser("setups", help="list the thesis-like setups").set_defaults(func=cmd_build_setups)
 
 
+def _show_rvelab_warnings():
+    """Print every rvelab warning as 'rvelab: warning: ...' on stderr (others as Python does)."""
+    import warnings
+
+    from rvelab.errors import RVEWarning
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, RVEWarning):
+            print(f"rvelab: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.simplefilter("always", RVEWarning)
+    warnings.showwarning = show
+
+
 def cmd_run(args):
+    import warnings
+
     from rvelab.driver import Interrupted, run_scene
     from rvelab.scene import load_scene
 
@@ -156,7 +176,9 @@ def cmd_run(args):
     out = args.out or f"results/{scene.name}.h5"
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     try:
-        run_scene(scene, out, resume=args.resume, progress=lambda line: print(line, flush=True))
+        with warnings.catch_warnings():
+            _show_rvelab_warnings()
+            run_scene(scene, out, resume=args.resume, progress=lambda line: print(line, flush=True))
     except Interrupted as err:
         print(err, file=sys.stderr)
         return 130

@@ -13,13 +13,14 @@ and Ctrl-C stop the run between LAMMPS commands and leave the file valid.
 import json
 import signal
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 import rvelab
 from rvelab.engine import commands, lammps_instance
-from rvelab.errors import RVEError, SetupError
+from rvelab.errors import ContactLossWarning, RVEError, SetupError
 from rvelab.library import output_array
 from rvelab.loadpath import build_path
 from rvelab.results import ResultFile
@@ -52,7 +53,8 @@ def run_scene(scene, out, resume=False, progress=print):
                     progress(f"[{c}] all {len(path)} load steps done")
                     continue
                 lmp = _instance(scene, c, data, frame, work, done)
-                step_fn = _step_function(scene, lmp, c)
+                contact_rows = res.read(c, "frame_contacts", done) if done else None
+                step_fn = _step_function(scene, lmp, c, frame, contact_rows)
                 t_start = time.perf_counter()
                 for k in range(done, len(path)):
                     t0 = time.perf_counter()
@@ -60,6 +62,7 @@ def run_scene(scene, out, resume=False, progress=print):
                     commands(lmp, "fix_modify C F " + " ".join(repr(float(v)) for v in f.ravel()),
                              where=f"scene {scene.name}, {c}, load step {k}")
                     record, history = step_fn(k)
+                    _check_finite(record, f"scene {scene.name}, constraint {c}, load step {k}")
                     record.update(F=f, wall_time=time.perf_counter() - t0)
                     restart = work / f"{c}-{k}.restart"
                     commands(lmp, f"write_restart {restart}", where=f"scene {scene.name}, {c}")
@@ -73,7 +76,9 @@ def run_scene(scene, out, resume=False, progress=print):
                     left = elapsed / (k + 1 - done) * (len(path) - k - 1)
                     progress(f"[{c}] load step {k}/{len(path) - 1} done  F11 {f[0, 0]:.4f} "
                              f"F12 {f[0, 1]:.4f} F13 {f[0, 2]:.4f}  sigma11 {record['sigma'][0, 0]:.6g}  "
-                             f"relax {int(record['relax_steps'])}  ETA {_clock(left)}")
+                             f"relax {int(record['relax_steps'])}  ETA {_clock(left)}"
+                             + (f"  frame particles that lost all contacts {int(record['frame_lost_contacts'])}"
+                                if record.get("frame_lost_contacts") else ""))
                 lmp.close()
                 lmp = None
     except KeyboardInterrupt:
@@ -287,8 +292,31 @@ def contact_fabric(lmp, plane):
     return fabric, rose.astype(float)
 
 
-def _step_function(scene, lmp, c):
-    """The relax-or-sample of one load step: k -> (record, relaxation history or None)."""
+def _check_finite(record, where):
+    """A non-finite stress stops the run with the step named (never a silent NaN in the file)."""
+    bad = [name for name in ("sigma", "P") if name in record and not np.all(np.isfinite(record[name]))]
+    if bad:
+        extra = ""
+        if "frame_without_contacts" in record:
+            extra = (f"; {int(record['frame_without_contacts'])} frame particles have no contact "
+                     f"({int(record['frame_lost_contacts'])} lost theirs in this run)")
+        raise RVEError(f"{where}: the homogenized stress ({', '.join(bad)}) is not finite{extra}")
+
+
+def contact_loss_message(scene_name, c, k, without, lost, particles):
+    """The warning text for frame particles that lost all contacts in load step ``k``."""
+    return (f"scene {scene_name}, constraint {c}, load step {k}: {lost} of {particles} frame particles "
+            f"lost all contacts ({without} without any contact now); a frame particle without contacts "
+            f"transmits no load between the packing and the constraint")
+
+
+def _step_function(scene, lmp, c, frame=None, contact_history=None):
+    """The relax-or-sample of one load step: k -> (record, relaxation history or None).
+
+    ``frame`` (the frame file; granular) is used to count frame particles without
+    contacts after each step; ``contact_history`` holds their contacts at the
+    steps recorded before a resume.
+    """
     nktv2p = lmp.extract_global("nktv2p")
     where = f"scene {scene.name}, {c}"
 
@@ -302,19 +330,32 @@ def _step_function(scene, lmp, c):
         relax.setup(lmp)
 
         plane = _load_plane(scene)
+        from rvelab.contacts import FrameContacts
+        from rvelab.frame import Frame
+
+        contacts = FrameContacts(Frame.read(frame), c, history=contact_history) if frame else None
 
         def granular_step(k):
             r = relax.relax(lmp)
             row = output_array(lmp, "C")[0]
             sigma, pk1 = stresses(row)
             fabric, rose = contact_fabric(lmp, plane)
-            return {"sigma": sigma, "P": pk1, "volume": row[18], "residual": row[19],
-                    "penalty_energy": row[21], "kinetic_energy": r.kinetic_energy,
-                    "kinetic_energy_max": r.kinetic_energy_max, "converged": float(r.converged),
-                    "potential_energy": lmp.get_thermo("pe"),
-                    "coordination": lmp.extract_compute("rvelab_z", 0, 0),
-                    "fabric": fabric, "rose": rose,
-                    "relax_steps": r.steps}, np.array(r.history, dtype=float).reshape(-1, 2)
+            record = {"sigma": sigma, "P": pk1, "volume": row[18], "residual": row[19],
+                      "penalty_energy": row[21], "kinetic_energy": r.kinetic_energy,
+                      "kinetic_energy_max": r.kinetic_energy_max, "converged": float(r.converged),
+                      "potential_energy": lmp.get_thermo("pe"),
+                      "coordination": lmp.extract_compute("rvelab_z", 0, 0),
+                      "fabric": fabric, "rose": rose,
+                      "relax_steps": r.steps}
+            if contacts is not None:
+                per_atom = contacts.counts(lmp)
+                without, lost = contacts.update(per_atom)
+                record.update(frame_contacts=per_atom, frame_without_contacts=without,
+                              frame_lost_contacts=lost)
+                if lost:
+                    warnings.warn(contact_loss_message(scene.name, c, k, without, lost, contacts.particles),
+                                  ContactLossWarning, stacklevel=2)
+            return record, np.array(r.history, dtype=float).reshape(-1, 2)
 
         return granular_step
 

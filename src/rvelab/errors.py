@@ -20,3 +20,11 @@ class ConvergenceError(RVEError):
 
 class StabilityError(RVEError):
     """An explicit integration would be unstable (time step too large for a stiffness)."""
+
+
+class RVEWarning(UserWarning):
+    """Base class of rvelab's warnings: the run goes on, but a result needs care."""
+
+
+class ContactLossWarning(RVEWarning):
+    """Frame particles of a granular RVE lost all their contacts in a load step."""

@@ -42,6 +42,13 @@ class ResultFile:
             return 0
         return self._h5[group]["F"].shape[0]
 
+    def read(self, group, name, rows=None):
+        """The first ``rows`` rows (all if None) of dataset ``group/name``, or None if it is absent."""
+        if group not in self._h5 or name not in self._h5[group]:
+            return None
+        ds = self._h5[group][name]
+        return ds[:] if rows is None else ds[:rows]
+
     def put(self, name, array):
         """Store one whole array (e.g. a relaxation history) under ``name``, replacing it."""
         if name in self._h5:
