@@ -18,13 +18,14 @@ def test_validate_quick_passes_every_row(tmp_path, capsys):
     assert "validation passed" in printed and " NO" not in printed
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] and summary["quick"]
-    expected = {"calculators", "lattice", "cauchy_born", "shared_boundary", "elastic", "bounds"}
+    expected = {"calculators", "lattice", "cauchy_born", "shared_boundary", "elastic", "bounds", "granular_peer"}
     assert set(summary["tables"]) == expected
     for name in expected:
         with open(tmp_path / f"{name}.csv") as fh:
             rows = list(csv.DictReader(fh))
         assert rows and all(r["pass"] == "True" for r in rows)
     assert (tmp_path / "cauchy_born_error_vs_n.png").stat().st_size > 10_000
+    assert (tmp_path / "granular_peer_path.png").stat().st_size > 10_000
     # the calculator rows are the 1e-8 comparisons of the issue
     with open(tmp_path / "calculators.csv") as fh:
         calc = [r for r in csv.DictReader(fh) if r["unit"] in ("eV", "eV/Å")]

@@ -32,3 +32,31 @@ def plot_size_errors(errs, png):
     fig.savefig(png, dpi=120)
     plt.close(fig)
     return png
+
+
+def plot_granular_peer(case, png):
+    """Pressure and sigma_12 along the path: periodic box, P-RVE weighted and unweighted."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    step = np.arange(len(case["path"]))
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    curves = [("box_sigma", "periodic box (fix deform)", "k-o"),
+              ("rve_weighted", "P-RVE, contacts / copies", "C1-s"),
+              ("rve_sigma", "P-RVE fix stress", "C0--^")]
+    for key, label, style in curves:
+        s = case[key]
+        axes[0].plot(step, -np.trace(s, axis1=1, axis2=2) / 3, style, ms=4, label=label)
+        axes[1].plot(step, s[:, 0, 1], style, ms=4, label=label)
+    axes[0].set_ylabel("pressure -tr(sigma)/3")
+    axes[1].set_ylabel("sigma_12")
+    for ax in axes:
+        ax.set_xlabel("load step (compression 1-4, shear 5-6)")
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{case['n']} spheres (seed {case['seed']}): P-frame RVE vs periodic box", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+    plt.close(fig)
+    return png

@@ -5,7 +5,7 @@ import pickle
 import time
 from pathlib import Path
 
-from rvelab.validate import bounds, calculators, cauchy_born, elastic, shared_boundary
+from rvelab.validate import bounds, calculators, cauchy_born, elastic, granular_peer, shared_boundary
 from rvelab.validate.materials import CU_MISHIN
 from rvelab.validate.periodic_box import PeriodicBox
 from rvelab.validate.report import Row, Table
@@ -81,6 +81,8 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
     done(el)
     bd, gaps = bounds.run(study, quick)
     done(bd)
+    peer, peer_cases = granular_peer.run(quick, log=log)
+    done(peer)
 
     ok = all(t.passed for t in tables)
     total = time.perf_counter() - t_start
@@ -92,9 +94,10 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (out / "tables.md").write_text("\n\n".join(t.markdown() for t in tables) + "\n")
         try:
-            from rvelab.validate.plots import plot_size_errors
+            from rvelab.validate.plots import plot_granular_peer, plot_size_errors
 
             plot_size_errors(errs, out / "cauchy_born_error_vs_n.png")
+            plot_granular_peer(peer_cases[0], out / "granular_peer_path.png")
         except ImportError as exc:  # matplotlib is the 'plot' extra
             log(f"no plots: {exc}")
     return tables
