@@ -18,7 +18,8 @@ def test_validate_quick_passes_every_row(tmp_path, capsys):
     assert "validation passed" in printed and " NO" not in printed
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] and summary["quick"]
-    expected = {"calculators", "lattice", "cauchy_born", "shared_boundary", "elastic", "bounds", "granular_peer"}
+    expected = {"calculators", "lattice", "cauchy_born", "shared_boundary", "elastic", "bounds", "granular_peer",
+                "runtime"}
     assert set(summary["tables"]) == expected
     for name in expected:
         with open(tmp_path / f"{name}.csv") as fh:

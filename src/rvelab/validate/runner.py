@@ -5,7 +5,7 @@ import pickle
 import time
 from pathlib import Path
 
-from rvelab.validate import bounds, calculators, cauchy_born, elastic, granular_peer, shared_boundary
+from rvelab.validate import bounds, calculators, cauchy_born, elastic, granular_peer, runtime, shared_boundary
 from rvelab.validate.materials import CU_MISHIN
 from rvelab.validate.periodic_box import PeriodicBox
 from rvelab.validate.report import Row, Table
@@ -83,6 +83,8 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
     done(bd)
     peer, peer_cases = granular_peer.run(quick, log=log)
     done(peer)
+    rt, _ = runtime.run(quick, log=log)
+    done(rt)
 
     ok = all(t.passed for t in tables)
     total = time.perf_counter() - t_start
