@@ -29,6 +29,7 @@ One process, one thread; all runs of one study are timed in the same process.
 
 import argparse
 import json
+import tempfile
 import time
 from pathlib import Path
 
@@ -126,11 +127,16 @@ def main():
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="rvelab-runtime-") as tmp:
+        run(args, out, Path(tmp))
+
+
+def run(args, out, work):
     data = {}
     if "md" in args.parts:
         t0 = time.perf_counter()
         md = runtime.md_windows(kinds=args.kinds, windows=(100, 200, 500, 1000, 2000), equilibration=5000,
-                                log=print)
+                                workdir=work / "md", log=print)
         print(f"\n### MD: time-averaged stress against window ({time.perf_counter() - t0:.0f} s)\n")
         print(md_table(md), flush=True)
         plots.plot_md_windows(md, out / "md_error_vs_window.png")
@@ -138,14 +144,15 @@ def main():
     if "relax" in args.parts:
         t0 = time.perf_counter()
         relax = runtime.relaxation_tolerances(kinds=args.kinds, tolerances=(1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7),
-                                              reference_tol=1e-10, max_steps=50000, log=print)
+                                              reference_tol=1e-10, max_steps=50000, workdir=work / "relax",
+                                              log=print)
         print(f"\n### Granular: stress error against relaxation tolerance ({time.perf_counter() - t0:.0f} s)\n")
         print(relax_table(relax), flush=True)
         plots.plot_relaxation(relax, out / "granular_error_vs_tolerance.png")
         data["relax"] = {k: {kk: vv for kk, vv in v.items() if kk != "reference"} for k, v in relax.items()}
     if "penalty" in args.parts:
         t0 = time.perf_counter()
-        pen = runtime.penalties(kinds=args.kinds, log=print)
+        pen = runtime.penalties(kinds=args.kinds, workdir=work / "penalty", log=print)
         print(f"\n### Penalty: residual, stress error, stable time step and wall time "
               f"({time.perf_counter() - t0:.0f} s)\n")
         print(penalty_table(pen), flush=True)

@@ -3,7 +3,10 @@
 One concern per module: :mod:`~rvelab.validate.calculators` (LAMMPS vs ASE
 calculators), :mod:`~rvelab.validate.cauchy_born` (RVE stress vs the periodic
 cell), :mod:`~rvelab.validate.elastic` (elastic constants),
-:mod:`~rvelab.validate.bounds` (D >= P >= S), on the shared
+:mod:`~rvelab.validate.bounds` (D >= P >= S),
+:mod:`~rvelab.validate.granular_peer` (the P-frame RVE against a periodic LAMMPS
+packing under ``fix deform``), :mod:`~rvelab.validate.runtime` (error against
+run time), the crystal ones on the shared
 :mod:`~rvelab.validate.study` of :class:`~rvelab.validate.crystal_rve.CrystalRVE`
 runs; :mod:`~rvelab.validate.report` holds the table rows. ASE is imported only
 inside the functions that use it.

@@ -33,8 +33,9 @@ property/local`` atom IDs, mapped to the packing's particles and lattice images
 - removes it; what remains are the link residuals, the relaxation tolerance
 and the different dynamics of the two relaxations (affine jump vs ``fix
 deform`` ramp, doubled frame masses), which in a frictional packing leave
-slightly different sliding histories: measured 0.3-1.5 % of the path's stress
-scale in pressure and sigma_12, up to 4 % in single normal components.
+slightly different sliding histories: measured 0.2-1.4 % of the path's stress
+scale in pressure and sigma_12, up to 5 % in single normal components
+(150-1000 spheres, ``doc/validation.md`` table 5).
 """
 
 import tempfile
@@ -253,11 +254,18 @@ def load_scene_text(n, seed, work):
 
 
 def run_case(n, seed, workdir=None, log=None):
-    """Both sides along the scene's path; returns a dict of per-step arrays and timings."""
+    """Both sides along the scene's path; returns a dict of per-step arrays and timings.
+
+    ``workdir`` keeps the RVE, the box's data file and the scene (default: a
+    temporary directory, removed afterwards).
+    """
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix=f"rvelab-peer-{n}-") as tmp:
+            return run_case(n, seed, tmp, log)
     from rvelab import driver
     from rvelab.build import granular_rve, periodic_packing
 
-    work = Path(workdir or tempfile.mkdtemp(prefix=f"rvelab-peer-{n}-"))
+    work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     packing = periodic_packing(n, RADII, PACKING_FRACTION, dimension=3, seed=seed)

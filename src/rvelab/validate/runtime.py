@@ -469,8 +469,11 @@ def run(quick=True, log=None, workdir=None):
     """
     from rvelab.validate.report import Row, Table
 
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix="rvelab-runtime-") as tmp:
+            return run(quick, log, tmp)
     t0 = time.perf_counter()
-    work = Path(workdir or tempfile.mkdtemp(prefix="rvelab-runtime-"))
+    work = Path(workdir)
     table = Table("runtime", "6. Error against run time (small versions of benchmarks/error_vs_runtime.py)")
     q = QUICK
 
