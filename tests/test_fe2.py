@@ -241,6 +241,17 @@ def test_square_specimen_peak_load_within_the_seed_spread(tmp_path):
     assert abs(load[peak] - mean) <= spread
 
 
+def test_a_collapsed_element_stops_the_run_naming_the_element():
+    from rvelab.errors import RVEError
+    from rvelab.fe2.solver import check_deformation
+
+    F = np.broadcast_to(np.eye(3), (6, 3, 3)).copy()
+    check_deformation(F, 3, "here")  # intact: nothing happens
+    F[4, :2, :2] = [[0.924, -0.282], [1.694, -0.509]]  # det F = 0.0074
+    with pytest.raises(RVEError, match=r"here: .* element 1 \(sampling point 4: det F = 0.007"):
+        check_deformation(F, 3, "here")
+
+
 # -- scene errors ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("edit, message", [

@@ -208,6 +208,7 @@ class FE2Run:
         converged, ratio = False, 1.0
         for it in range(1, m["max_iterations"] + 1):
             F = self.mesh.deformation_gradients(s.d)
+            check_deformation(F, self.mesh.per_element, f"scene {self.scene.name}, load step {k}, macro iteration {it}")
             self.farm.set_F(F)
             ke = None
             if self.scheme == "nested":
@@ -306,6 +307,25 @@ class FE2Run:
             self.farm.close()
         if self.res is not None:
             self.res.close()
+
+
+MIN_DET = 0.01  # the rve fixes' default min_det
+
+
+def check_deformation(F, per_element, where):
+    """Stop before an RVE is handed an F the fixes refuse: name the element and its det F.
+
+    A macro element this distorted means the relaxation ran away or the material
+    localised into one element; the result file keeps the completed load steps.
+    """
+    det = np.linalg.det(F)
+    q = int(np.argmin(det))
+    if det[q] < MIN_DET:
+        raise RVEError(f"{where}: the macro deformation inverted or collapsed element {q // per_element} "
+                       f"(sampling point {q}: det F = {det[q]:.3g} < {MIN_DET}, F11 F12 F21 F22 = "
+                       f"{F[q, 0, 0]:.4g} {F[q, 0, 1]:.4g} {F[q, 1, 0]:.4g} {F[q, 1, 1]:.4g}); "
+                       f"the completed load steps are in the result file. Try smaller load steps "
+                       f"([macro] load_steps) or a smaller [macro] dt_max")
 
 
 def _lammps_version():
