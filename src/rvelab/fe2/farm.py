@@ -225,11 +225,8 @@ class RVEFarm:
             steps_total += m.chunk * int(active.sum())
             kmax = np.maximum(kmax, ke)
             floor = 1e-24 * self.natoms
-            done |= active & ((ke <= m.tol * kmax) | (kmax <= floor))
             # an instance runs on until all its RVEs have converged
-            for grp in self.groups:
-                if done[grp].all():
-                    done[grp] = True
+            done |= active & ((ke <= m.tol * kmax) | (kmax <= floor))
             if done.all():
                 return steps_total, True
         return steps_total, False

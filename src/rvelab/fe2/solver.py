@@ -210,7 +210,6 @@ class FE2Run:
             F = self.mesh.deformation_gradients(s.d)
             check_deformation(F, self.mesh.per_element, f"scene {self.scene.name}, load step {k}, macro iteration {it}")
             self.farm.set_F(F)
-            ke = None
             if self.scheme == "nested":
                 steps, _ = self.farm.relax()  # an RVE at max_steps still returns its stress
             else:
@@ -255,11 +254,10 @@ class FE2Run:
         positions = self.farm.positions(self.snapshots) if len(self.snapshots) else None
         outputs = self.farm.outputs()
         blobs = self.farm.restart_blobs()
-        micro_all = micro  # every rank counts all RVEs
         if self.comm.rank == 0:
             record = {"F": self.F_last, "P": self.P_last, "sigma": outputs[:, :9].reshape(-1, 3, 3),
                       "volume": outputs[:, 18], "d": s.d, "macro_iterations": iterations,
-                      "micro_steps": micro_all, "converged": float(converged), "kinetic_ratio": ratio,
+                      "micro_steps": micro, "converged": float(converged), "kinetic_ratio": ratio,
                       "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0}
             record.update(measures)
             if positions is not None:
@@ -267,7 +265,7 @@ class FE2Run:
             self.res.append(GROUP, record)
             self._write_checkpoint(k, blobs)
             self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
-                     f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro_all}  "
+                     f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro}  "
                      f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
 
     # -- checkpoints ----------------------------------------------------------------
