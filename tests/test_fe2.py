@@ -196,12 +196,6 @@ def test_serial_and_two_ranks_give_the_same_result(tmp_path):
         assert np.array_equal(results[1][k], results[2][k]), k
 
 
-# Known and open: the same restart file run twice in one process gave stresses that differ
-# by 5e-13 in one of twelve trials, and about one resumed run in four here ends with the
-# RVEs apart (stress ~1e-10) or a LAMMPS neighbour-bin error. Something in the rve
-# fixes or fix rve/relax reads a value it has not set; until that is found the result
-# of this test is reported, not required.
-@pytest.mark.xfail(strict=False, reason="intermittent non-determinism after read_restart (open, issue 7 note)")
 def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
     from rvelab.fe2.solver import Interrupted, run_fe2
 

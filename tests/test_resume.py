@@ -42,7 +42,7 @@ def test_sigterm_then_resume_gives_the_uninterrupted_result(tmp_path):
             sa, sb = a[c]["sigma"][:], b[c]["sigma"][:]
             assert sa.shape == sb.shape == (7, 3, 3)
             scale = np.abs(sa).max()
-            np.testing.assert_allclose(sb, sa, rtol=0, atol=1e-6 * scale)
+            np.testing.assert_allclose(sb, sa, rtol=0, atol=1e-10 * scale)
             # contact losses are counted against the steps before the restart too
             np.testing.assert_array_equal(b[c]["frame_lost_contacts"][:], a[c]["frame_lost_contacts"][:])
             np.testing.assert_array_equal(b[c]["frame_contacts"][:], a[c]["frame_contacts"][:])

@@ -179,19 +179,20 @@ def _instance(scene, c, data, frame, work, done):
 
     ``done`` > 0 continues from the restart file of load step ``done - 1``. A
     granular pair style and its contact history come back from the restart
-    file and are not re-specified (that would drop the history); ``eam/alloy``,
+    file (:func:`rvelab.models.granular_restart_commands`); ``eam/alloy``,
     ``morse`` and ``lj/cut`` are. An atomistic RVE is first relaxed free, and
     that cluster (with its frame re-referenced) is the configuration F = 1.
     """
-    from rvelab.models import contact_commands, potential_commands
+    from rvelab.models import contact_commands, granular_restart_commands, potential_commands
 
     where = f"scene {scene.name}, {c}"
     sc, cons = scene["scene"], scene["constraints"]
     granular = scene.kind == "granular"
     lmp = lammps_instance()
     if done:
-        head = [f"read_restart {work / f'{c}-{done - 1}.restart'}"]
-        head += ["comm_modify vel yes"] if granular else potential_commands(scene["potential"], scene.path)
+        restart = work / f"{c}-{done - 1}.restart"
+        head = (granular_restart_commands(restart) if granular
+                else [f"read_restart {restart}"] + potential_commands(scene["potential"], scene.path))
         if not granular:
             frame = work / f"reference-{c}.frame"
     else:

@@ -27,6 +27,8 @@ from pathlib import Path
 
 from rvelab.errors import SetupError
 
+GRANULAR_PAIR_STYLE = "pair_style granular"
+
 
 def contact_commands(contact, scene_path="<scene>", mean_radius=None):
     """``pair_style``/``pair_coeff`` lines for a ``[contact]`` section.
@@ -60,7 +62,23 @@ def contact_commands(contact, scene_path="<scene>", mean_radius=None):
                              f"tangential_stiffness > 0, got {kn} and {kt}")
         coeff = (f"hooke {float(kn)!r} {damp!r} tangential linear_history {float(kt)!r} "
                  f"{float(contact['tangential_damping'])!r} {mu!r}")
-    return ["pair_style granular", f"pair_coeff * * {coeff}", "comm_modify vel yes"]
+    return [GRANULAR_PAIR_STYLE, f"pair_coeff * * {coeff}", "comm_modify vel yes"]
+
+
+def granular_restart_commands(restart_file):
+    """Commands that continue a granular RVE from a LAMMPS restart file.
+
+    The restart file brings back the pair style, its coefficients and the
+    contact history; re-specifying them would drop the history. The pair style
+    line alone is given again: for an unchanged style LAMMPS re-reads only its
+    settings (coefficients and history stay), and the settings are the only
+    place where pair granular sets its global cutoff. read_restart leaves that
+    cutoff uninitialised (LAMMPS 22 Jul 2025, PairGranular), so without this
+    the neighbour cutoff comes out at random: 0 (contacts across bins missed,
+    RVEs come apart), huge (LAMMPS stops on "box size << cutoff") or another
+    bin size (round-off differences between runs of the same file).
+    """
+    return [f"read_restart {restart_file}", GRANULAR_PAIR_STYLE, "comm_modify vel yes"]
 
 
 def potential_commands(potential, scene_path="<scene>"):

@@ -28,6 +28,7 @@ import numpy as np
 from rvelab.engine import commands, lammps_instance
 from rvelab.errors import SetupError
 from rvelab.library import output_array, set_F
+from rvelab.models import granular_restart_commands
 from rvelab.outputs import OPK1
 
 FIX, RELAX = "rvelab_P", "rvelab_relax"
@@ -136,8 +137,7 @@ class RVEFarm:
         with tempfile.TemporaryDirectory(dir=self.work) as tmp:
             path = Path(tmp) / "instance.restart"
             path.write_bytes(blob)
-            # a granular pair style and its contact history come back from the restart file
-            commands(lmp, [f"read_restart {path}", "comm_modify vel yes"], where=where)
+            commands(lmp, granular_restart_commands(path), where=where)
         commands(lmp, self._setup_lines(frame), where=where)
         return lmp
 
