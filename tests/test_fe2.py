@@ -252,6 +252,69 @@ def test_a_collapsed_element_stops_the_run_naming_the_element():
         check_deformation(F, 3, "here")
 
 
+def test_farm_refuses_an_F_under_which_islands_would_touch(tmp_path):
+    from rvelab.driver import build_rve
+    from rvelab.errors import RVEError
+    from rvelab.fe2.comm import SerialComm
+    from rvelab.fe2.farm import RVEFarm
+    from rvelab.fe2.solver import micro_settings
+
+    scene = load_scene(SCENES / "fe2-patch.toml")
+    rve = build_rve(scene)
+    farm = RVEFarm(rve, 4, micro_settings(scene, float(np.mean(rve.radii))), tmp_path, SerialComm(), 4)
+    try:
+        def stretched(s):
+            F = np.broadcast_to(np.eye(3), (4, 3, 3)).copy()
+            F[:, 0, 0] = s
+            return F
+
+        assert 2.0 < farm.room < 3.0  # the documented room: stretches beyond 2 fit
+        farm.set_F(stretched(0.99 * farm.room))  # all islands stretched alike, just inside
+        with pytest.raises(RVEError, match=r"sampling points 0 and 2 would touch .* up to about"):
+            farm.set_F(stretched(1.01 * farm.room))
+    finally:
+        farm.close()
+
+
+def test_farm_counts_the_particles_that_left_their_rves_frame(tmp_path):
+    from rvelab.driver import build_rve
+    from rvelab.errors import RVEError
+    from rvelab.fe2.comm import SerialComm
+    from rvelab.fe2.farm import FIX, RVEFarm
+    from rvelab.fe2.solver import check_rves_together, micro_settings
+    from rvelab.library import set_F
+
+    scene = load_scene(SCENES / "fe2-patch.toml")
+    rve = build_rve(scene)
+    farm = RVEFarm(rve, 3, micro_settings(scene, float(np.mean(rve.radii))), tmp_path, SerialComm(), 3)
+    try:
+        lmp = farm.instances[0]
+        n = farm.natoms
+        x = lmp.numpy.extract_atom("x")
+        tags = np.asarray(lmp.numpy.extract_atom("id"))[:lmp.extract_setting("nlocal")]
+        assert farm.outside().tolist() == [0, 0, 0]
+        # island 1 sheared affinely about its centroid: inside its frame box under its F, not under 1
+        F = np.broadcast_to(np.eye(3), (3, 3, 3)).copy()
+        F[1, 0, 1] = 1.2
+        one = np.flatnonzero((tags - 1) // n == 1)
+        c = x[one, :2].mean(axis=0)
+        x[one, :2] = c + (x[one, :2] - c) @ F[1, :2, :2].T
+        assert farm.outside()[1] > 0.1 * n
+        set_F(lmp, FIX, F)
+        farm.F = F
+        assert farm.outside().tolist() == [0, 0, 0]
+        # five particles of island 2 put five radii beyond the right side of its frame
+        two = np.flatnonzero((tags - 1) // n == 2)
+        x[two[n // 2:n // 2 + 5], 0] = x[two, 0].max() + 5 * farm.rmax
+        counts = farm.outside()
+        assert counts.tolist() == [0, 0, 5]
+        check_rves_together(counts, n, 5.5 / n, farm.F, 3, "here")  # within the allowed fraction
+        with pytest.raises(RVEError, match=r"here: the RVE at sampling point 2 \(element 0\) has come apart: 5 of"):
+            check_rves_together(counts, n, 4.5 / n, farm.F, 3, "here")
+    finally:
+        farm.close()
+
+
 # -- scene errors ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("edit, message", [

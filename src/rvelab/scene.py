@@ -116,6 +116,7 @@ SCHEMA = {
         "max_steps": (int, 20000),
         "penalty": (list, []),
         "rves_per_instance": (int, 16),
+        "max_outside": ((int, float), 0.05),  # fraction of an RVE's particles outside its frame box
     },
     "macro": {
         "problem": (str, REQUIRED),  # patch | square | biaxial

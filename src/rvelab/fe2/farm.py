@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.engine import commands, lammps_instance
-from rvelab.errors import SetupError
+from rvelab.errors import RVEError, SetupError
 from rvelab.library import output_array, set_F
 from rvelab.models import granular_restart_commands
 from rvelab.outputs import OPK1
@@ -89,14 +89,25 @@ class RVEFarm:
         self.mine = owned(self.groups, comm.rank, comm.size)
         self.work, self.prefix = Path(work), prefix
         r = np.asarray(rve.radii)
-        # islands grow with F: leave half an RVE plus two contact ranges between them
-        size = np.ptp(np.asarray(rve.positions)[:, :2], axis=0).max()
-        self.gap = 0.5 * size + 4 * r.max()
+        x = np.asarray(rve.positions)[:, :2]
+        # islands grow with F: one and a half RVEs plus two contact ranges between them
+        self.gap = 1.5 * np.ptp(x, axis=0).max() + 4 * r.max()
+        layouts = [islands(rve, len(grp), self.gap) for grp in self.groups]
+        self.origins = [np.array([info.origin for info in lay.frame.rves])[:, :2] for lay in layouts]
+        # corners of an island's box (with the radii) about its RVE origin, which F maps
+        lo = (x - r[:, None]).min(axis=0) - self.origins[0][0]
+        hi = (x + r[:, None]).max(axis=0) - self.origins[0][0]
+        self.corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [lo[0], hi[1]], [hi[0], hi[1]]])
+        # the reference positions, to map the current ones back (outside())
+        self.reference, self.rmax = x, float(r.max())
+        self.F = np.broadcast_to(np.eye(3), (self.count, 3, 3)).copy()
+        # neighbours (pitch: box + gap) touch when an equally deformed pair reaches half the pitch
+        self.room = float(np.min((hi - lo + self.gap) / (hi - lo)))
         self.instances = {}
         for g in self.mine:
             where = self.work / f"{prefix}-{g}"
             if restart is None or not (where / "rve.frame").exists():
-                islands(rve, len(self.groups[g]), self.gap).write(where)
+                layouts[g].write(where)
             if restart is None:
                 lmp = self._start(g, where / "rve.data", where / "rve.frame")
             else:
@@ -152,8 +163,32 @@ class RVEFarm:
         F = np.asarray(F, dtype=float)
         if F.shape != (self.count, 3, 3):
             raise SetupError(f"fe2 farm: F must have shape ({self.count}, 3, 3), got {F.shape}")
+        self._check_room(F)
         for g, lmp in self.instances.items():
             set_F(lmp, FIX, F[self.groups[g]])
+        self.F = F.copy()
+
+    def _check_room(self, F):
+        """Refuse an F under which two islands of one instance could touch.
+
+        Island k under F_k lies in the box spanned by O_k + F_k c over the
+        corners c of its reference box (about its RVE origin O_k); two islands
+        whose boxes overlap could exchange contacts.
+        """
+        for g, grp in enumerate(self.groups):
+            mapped = np.einsum("kij,cj->kci", F[grp, :2, :2], self.corners) + self.origins[g][:, None, :]
+            lo, hi = mapped.min(axis=1), mapped.max(axis=1)
+            apart = ((hi[:, None, :] <= lo[None, :, :]) | (hi[None, :, :] <= lo[:, None, :])).any(axis=2)
+            np.fill_diagonal(apart, True)
+            if not apart.all():
+                a, b = (int(grp[i]) for i in np.argwhere(~apart)[0])
+                f = F[a, :2, :2].ravel()
+                raise RVEError(
+                    f"fe2 farm: the RVEs of sampling points {a} and {b} would touch in their LAMMPS "
+                    f"instance: F of point {a} (F11 F12 F21 F22 = {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} "
+                    f"{f[3]:.4g}) stretches its island beyond the room left for it. Allowed: "
+                    f"|F11| + |F12| and |F21| + |F22| up to about {self.room:.2g}; a deformation this "
+                    f"large means the macro problem has localised at that point")
 
     def first_piola(self):
         """P (K, 3, 3) of every RVE, the same on all ranks."""
@@ -251,6 +286,21 @@ class RVEFarm:
             for g, blob in part.items():
                 out[g] = blob
         return out
+
+    def outside(self, margin=3.0):
+        """Particles of every RVE (K,) that lie outside its frame box, on all ranks.
+
+        The current positions are mapped back by F^-1 about their centroid; a
+        particle further than ``margin`` largest radii outside the box of the
+        reference positions has left the RVE's frame: the RVE is coming apart
+        and its stress is no longer a material response.
+        """
+        x = self.positions(range(self.count))
+        X, lo, hi = self.reference, self.reference.min(axis=0), self.reference.max(axis=0)
+        back = np.einsum("kij,knj->kni", np.linalg.inv(self.F[:, :2, :2]), x - x.mean(axis=1, keepdims=True))
+        back += X.mean(axis=0)
+        pad = margin * self.rmax
+        return np.sum(np.any((back < lo - pad) | (back > hi + pad), axis=2), axis=1)
 
     def positions(self, rves):
         """Current positions (len(rves), N, 2) of the listed RVEs (in their islands), on all ranks."""

@@ -57,6 +57,9 @@ def check(s, fail):
     if mi["alpha"] < 0 or mi["chunk"] < 1 or mi["max_steps"] < mi["chunk"] or mi["rves_per_instance"] < 1:
         fail(f"[micro] needs alpha >= 0, chunk >= 1, max_steps >= chunk and rves_per_instance >= 1, got "
              f"{mi['alpha']}, {mi['chunk']}, {mi['max_steps']}, {mi['rves_per_instance']}")
+    if not 0 < mi["max_outside"] <= 1:
+        fail(f"[micro] max_outside (the fraction of an RVE's particles that may lie outside its "
+             f"frame box) must be in (0, 1], got {mi['max_outside']}")
     if c["scheme"] not in SCHEMES:
         fail(f"[coupling] scheme must be nested or staggered, got {c['scheme']!r}")
     if c["micro_steps"] < 1:

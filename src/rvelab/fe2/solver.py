@@ -253,12 +253,14 @@ class FE2Run:
         measures = self.problem.measures(k, s.d, fint)
         positions = self.farm.positions(self.snapshots) if len(self.snapshots) else None
         outputs = self.farm.outputs()
+        outside = self.farm.outside()
         blobs = self.farm.restart_blobs()
         if self.comm.rank == 0:
             record = {"F": self.F_last, "P": self.P_last, "sigma": outputs[:, :9].reshape(-1, 3, 3),
                       "volume": outputs[:, 18], "d": s.d, "macro_iterations": iterations,
                       "micro_steps": micro, "converged": float(converged), "kinetic_ratio": ratio,
-                      "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0}
+                      "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0,
+                      "rve_outside": outside}
             record.update(measures)
             if positions is not None:
                 record["rve_positions"] = positions
@@ -267,6 +269,8 @@ class FE2Run:
             self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
                      f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro}  "
                      f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
+        check_rves_together(outside, self.farm.natoms, self.scene["micro"]["max_outside"], self.farm.F,
+                            self.mesh.per_element, f"scene {self.scene.name}, load step {k}")
 
     # -- checkpoints ----------------------------------------------------------------
     def _write_checkpoint(self, k, blobs):
@@ -324,6 +328,25 @@ def check_deformation(F, per_element, where):
                        f"{F[q, 0, 0]:.4g} {F[q, 0, 1]:.4g} {F[q, 1, 0]:.4g} {F[q, 1, 1]:.4g}); "
                        f"the completed load steps are in the result file. Try smaller load steps "
                        f"([macro] load_steps) or a smaller [macro] dt_max")
+
+
+def check_rves_together(outside, natoms, max_outside, F, per_element, where):
+    """Stop once an RVE has come apart (more than ``max_outside`` of its particles outside
+    its frame box, :meth:`RVEFarm.outside`): its stress no longer describes the material.
+
+    This is where a localised macro deformation ends what a framed RVE can follow;
+    the load step that showed it is already in the result file.
+    """
+    frac = np.asarray(outside) / natoms
+    q = int(np.argmax(frac))
+    if frac[q] > max_outside:
+        f = F[q, :2, :2].ravel()
+        raise RVEError(f"{where}: the RVE at sampling point {q} (element {q // per_element}) has come "
+                       f"apart: {int(outside[q])} of its {natoms} particles lie outside its frame box "
+                       f"(more than [micro] max_outside = {max_outside:g} of them), under F11 F12 F21 F22 "
+                       f"= {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} {f[3]:.4g}. The macro deformation has "
+                       f"localised beyond what a framed RVE can follow; this load step and the ones "
+                       f"before it are in the result file (dataset rve_outside counts every RVE)")
 
 
 def _lammps_version():
