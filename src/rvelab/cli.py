@@ -267,6 +267,9 @@ def main(argv=None):
     except rvelab.SetupError as err:
         print(f"rvelab: {err}", file=sys.stderr)
         return 2
+    except rvelab.RVEError as err:  # a run that cannot go on; its completed steps are on disk
+        print(f"rvelab: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":
