@@ -27,6 +27,7 @@ import numpy as np
 
 from rvelab.engine import commands, lammps_instance
 from rvelab.errors import RVEError, SetupError
+from rvelab.frame import Frame
 from rvelab.library import output_array, set_F
 from rvelab.models import granular_restart_commands
 from rvelab.outputs import OPK1
@@ -93,7 +94,11 @@ class RVEFarm:
         # islands grow with F: one and a half RVEs plus two contact ranges between them
         self.gap = 1.5 * np.ptp(x, axis=0).max() + 4 * r.max()
         layouts = [islands(rve, len(grp), self.gap) for grp in self.groups]
-        self.origins = [np.array([info.origin for info in lay.frame.rves])[:, :2] for lay in layouts]
+        frames = [self.work / f"{prefix}-{g}" / "rve.frame" for g in range(len(self.groups))]
+        # a checkpoint continues in the layout its frame files were written with
+        self.origins = [np.array([info.origin for info in
+                                  (Frame.read(f) if restart is not None and f.exists() else lay.frame).rves])[:, :2]
+                        for f, lay in zip(frames, layouts)]
         # corners of an island's box (with the radii) about its RVE origin, which F maps
         lo = (x - r[:, None]).min(axis=0) - self.origins[0][0]
         hi = (x + r[:, None]).max(axis=0) - self.origins[0][0]
