@@ -72,9 +72,9 @@ def plot_fe2(result, png=None):
     angle = np.degrees(np.abs(rotation_angle(data["F"][-1])))
     per_element = angle.reshape(len(tris), -1).mean(axis=1)
     tpc = ax.tripcolor(x[:, 0], x[:, 1], tris, facecolors=per_element, edgecolors="k", lw=0.3, cmap="viridis")
-    fig.colorbar(tpc, ax=ax, label=r"rotation of $\bar R = \bar F \bar U^{-1}$ [deg]")
+    fig.colorbar(tpc, ax=ax, shrink=0.6, label=r"rotation of $\bar R = \bar F \bar U^{-1}$ [deg]")
     ax.set_aspect("equal")
-    ax.set_title("last load step, deformed mesh")
+    ax.set_title("deformed mesh (last step)", fontsize=10)
 
     ax = fig.add_subplot(gs[0, 2])
     steps = np.arange(len(data["micro_steps"]))
