@@ -315,6 +315,23 @@ def test_farm_counts_the_particles_that_left_their_rves_frame(tmp_path):
         farm.close()
 
 
+def test_rotation_measure_is_the_polar_rotation_and_the_plot_is_written(tmp_path):
+    from rvelab.fe2.plot import plot_fe2, rotation_angle
+    from rvelab.fe2.solver import run_fe2
+
+    rng = np.random.default_rng(1)
+    F = np.tile(np.eye(3), (20, 1, 1))
+    F[:, :2, :2] += 0.6 * rng.standard_normal((20, 2, 2))
+    F = F[np.linalg.det(F) > 0.05]
+    U, _, Vt = np.linalg.svd(F[:, :2, :2])
+    R = U @ Vt  # the polar rotation F = R U
+    np.testing.assert_allclose(rotation_angle(F), np.arctan2(R[:, 1, 0], R[:, 0, 0]), atol=1e-12)
+
+    out = run_fe2(load_scene(square_scene(tmp_path, load_steps=2)), tmp_path / "sq.h5", progress=lambda *a: None)
+    png = plot_fe2(out, tmp_path / "sq.png")
+    assert png.stat().st_size > 20_000 and png.read_bytes()[:4] == b"\x89PNG"
+
+
 # -- scene errors ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("edit, message", [
