@@ -338,6 +338,8 @@ def test_rotation_measure_is_the_polar_rotation_and_the_plot_is_written(tmp_path
     (("problem = \"square\"", "problem = \"cube\""), "[macro] problem must be one of patch, square, biaxial"),
     (("dimension = 2", "dimension = 3"), "must be 2D"),
     (("scheme = \"staggered\"", "scheme = \"lazy\""), "[coupling] scheme must be nested or staggered"),
+    (("[micro]\n", "[micro]\nmax_outside = 0\n"), "[micro] max_outside (the fraction of an RVE's particles "
+     "that may lie outside its frame box) must be in (0, 1], got 0"),
     (("element", "element"), None),
 ])
 def test_fe2_scene_errors_name_the_key_and_the_allowed_values(tmp_path, edit, message):

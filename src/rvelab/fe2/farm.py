@@ -82,32 +82,13 @@ class RVEFarm:
     """
 
     def __init__(self, rve, count, micro, work, comm, per_instance, restart=None, prefix="instance"):
-        from rvelab.builders.islands import islands
-
         self.count, self.micro, self.comm = int(count), micro, comm
         self.natoms = rve.natoms
         self.groups = instance_groups(self.count, int(per_instance))
         self.mine = owned(self.groups, comm.rank, comm.size)
         self.work, self.prefix = Path(work), prefix
-        r = np.asarray(rve.radii)
-        x = np.asarray(rve.positions)[:, :2]
-        # islands grow with F: one and a half RVEs plus two contact ranges between them
-        self.gap = 1.5 * np.ptp(x, axis=0).max() + 4 * r.max()
-        layouts = [islands(rve, len(grp), self.gap) for grp in self.groups]
-        frames = [self.work / f"{prefix}-{g}" / "rve.frame" for g in range(len(self.groups))]
-        # a checkpoint continues in the layout its frame files were written with
-        self.origins = [np.array([info.origin for info in
-                                  (Frame.read(f) if restart is not None and f.exists() else lay.frame).rves])[:, :2]
-                        for f, lay in zip(frames, layouts)]
-        # corners of an island's box (with the radii) about its RVE origin, which F maps
-        lo = (x - r[:, None]).min(axis=0) - self.origins[0][0]
-        hi = (x + r[:, None]).max(axis=0) - self.origins[0][0]
-        self.corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [lo[0], hi[1]], [hi[0], hi[1]]])
-        # the reference positions, to map the current ones back (outside())
-        self.reference, self.rmax = x, float(r.max())
+        layouts = self._layout(rve, restart is not None)
         self.F = np.broadcast_to(np.eye(3), (self.count, 3, 3)).copy()
-        # neighbours (pitch: box + gap) touch when an equally deformed pair reaches half the pitch
-        self.room = float(np.min((hi - lo + self.gap) / (hi - lo)))
         self.instances = {}
         for g in self.mine:
             where = self.work / f"{prefix}-{g}"
@@ -120,6 +101,34 @@ class RVEFarm:
             self.instances[g] = lmp
         self.kinetic_max = np.zeros(self.count)
         self.last_P = None
+
+    def _layout(self, rve, resuming):
+        """The islands of every instance and the geometry the checks on F need.
+
+        Islands grow with F: one and a half RVEs plus two contact ranges lie
+        between them. A checkpoint continues in the layout its frame files
+        were written with.
+        """
+        from rvelab.builders.islands import islands
+
+        r = np.asarray(rve.radii)
+        x = np.asarray(rve.positions)[:, :2]
+        self.gap = 1.5 * np.ptp(x, axis=0).max() + 4 * r.max()
+        layouts = [islands(rve, len(grp), self.gap) for grp in self.groups]
+        self.origins = []
+        for g, lay in enumerate(layouts):
+            written = self.work / f"{self.prefix}-{g}" / "rve.frame"
+            frame = Frame.read(written) if resuming and written.exists() else lay.frame
+            self.origins.append(np.array([info.origin for info in frame.rves])[:, :2])
+        # corners of an island's box (with the radii) about its RVE origin, which F maps
+        lo = (x - r[:, None]).min(axis=0) - self.origins[0][0]
+        hi = (x + r[:, None]).max(axis=0) - self.origins[0][0]
+        self.corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [lo[0], hi[1]], [hi[0], hi[1]]])
+        # neighbours (pitch: box + gap) touch when an equally deformed pair reaches half the pitch
+        self.room = float(np.min((hi - lo + self.gap) / (hi - lo)))
+        # the reference positions, to map the current ones back (outside())
+        self.reference, self.rmax = x, float(r.max())
+        return layouts
 
     # -- instances ------------------------------------------------------------------
     def _setup_lines(self, frame):
