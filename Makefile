@@ -6,7 +6,7 @@ VENV ?= .venv
 BIN = $(VENV)/bin
 LAMMPS_PIN = lammps[mpi]==2025.7.22.4.0
 SOURCES = pyproject.toml $(wildcard plugins/*) $(wildcard lammps_fixes/*) \
-          $(shell find src/rvelab -name '*.py')
+          $(shell find src/rvelab -name '*.py' -o -name '*.toml')
 
 .PHONY: setup demo test test-slow clean
 
@@ -17,11 +17,11 @@ $(VENV)/.installed: $(SOURCES)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	# build requirements in the venv, so the plugin compiles against the same wheel it runs with
 	$(BIN)/python -m pip install --quiet "scikit-build-core>=0.10,<2" "$(LAMMPS_PIN)"
-	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test,plot]"
+	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test]"
 	touch $@
 
 demo: setup
-	$(BIN)/rvelab run inputs/scenes/default.toml --out results/default.h5
+	$(BIN)/rvelab demo --out results/default.h5
 
 test: setup
 	$(BIN)/python -m pytest -q

@@ -35,35 +35,52 @@ import json  # noqa: E402
 import re  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from dataclasses import dataclass, field  # noqa: E402
 from pathlib import Path  # noqa: E402
 from types import SimpleNamespace  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 import rvelab  # noqa: E402
-from rvelab.builders.crystal import fcc_cube
-from rvelab.demo import CU_LATTICE, CU_MASS
+from rvelab import LammpsRVE  # noqa: E402
+from rvelab.builders.crystal import fcc_cube  # noqa: E402
+from rvelab.lammps_rve import STYLES  # noqa: E402
 
-STYLES = [None, "rve/linear", "rve/periodic", "rve/traction"]
+CU_LATTICE = 3.615  # Å, the Cu_mishin1 equilibrium lattice constant
+CU_MASS = 63.546  # g/mol
+CONSTRAINTS = [None, "D", "P", "S"]  # None: the run without a fix
+
+
+@dataclass
+class Scene:
+    """One benchmark scene: the RVE, its LammpsRVE settings and the MD set-up after them."""
+
+    rve: object  # natoms and frame (tags, links), for the header line
+    data: Path
+    frame: Path
+    units: str
+    granular: bool
+    interactions: list
+    neighbor: float  # skin
+    timestep: float
+    after: list  # velocities, integrator: the same lines with and without a fix
+    penalty: dict = field(default_factory=dict)  # constraint -> eps_f [eps_c]; default: the fix chooses
 
 
 def cu_scene(work):
     rve = fcc_cube(10, CU_LATTICE, mass=CU_MASS)
     rve.write(work)
-    setup = f"""
-        units metal
-        atom_style atomic
-        boundary s s s
-        read_data {work / 'rve.data'}
-        pair_style eam/alloy
-        pair_coeff * * Cu_mishin1.eam.alloy Cu
-        neighbor 1.0 bin
-        velocity all create 20.0 4928 loop geom
-        fix nve all nve
-        timestep 0.001
-    """
     # 5 eV/A^2 for D and P; S from its default (omega dt = 0.5)
-    return rve, setup, {"rve/linear": "penalty 5.0", "rve/periodic": "penalty 5.0", "rve/traction": ""}, "rve.frame"
+    return Scene(rve, work / "rve.data", work / "rve.frame", "metal", False,
+                 ["pair_style eam/alloy", "pair_coeff * * Cu_mishin1.eam.alloy Cu"], neighbor=1.0,
+                 timestep=0.001, after=["velocity all create 20.0 4928 loop geom", "fix nve all nve"],
+                 penalty={"D": [5.0], "P": [5.0]})
+
+
+#: the contacts of the granular scenes (comm_modify vel yes: pair granular needs ghost velocities)
+GRANULAR_CONTACT = ["comm_modify vel yes", "pair_style granular",
+                    "pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji"]
+GRANULAR_SKIN = 0.2
 
 
 def granular_scene(work, dense=True, fixonly=False):
@@ -79,39 +96,21 @@ def granular_scene(work, dense=True, fixonly=False):
         rve.write(work)
     if dense and not (work / "dense.data").exists():
         densify(work)
-    head = GRANULAR_HEAD.format(data=work / ('dense.data' if dense else 'rve.data'))
+    interactions, spins = GRANULAR_CONTACT, []
     if fixonly:  # no contacts: pair_style zero; spins, so the frame orientations turn
-        head = head.replace("pair_style granular", "pair_style zero 0.5").replace(
-            "pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji",
-            "pair_coeff * *") + """
-        variable wx atom 1e-2*sin(1.1*x+0.3*y)
-        variable wy atom 1e-2*cos(0.9*y-0.4*z)
-        variable wz atom 1e-2*sin(0.7*z+0.2*x)
-        set group all omega v_wx v_wy v_wz
-"""
-    setup = f"""
-        {head}
-        variable vx atom 1e-3*sin(3.1*x+1.7*y)
-        variable vy atom 1e-3*cos(2.3*y-1.1*z)
-        variable vz atom 1e-3*sin(1.3*z+0.7*x)
-        velocity all set v_vx v_vy v_vz
-        fix nve all nve/sphere
-        timestep 1e-3
-    """
-    return rve, setup, {s: "" for s in STYLES[1:]}, "dense.frame" if dense else "rve.frame"
-
-
-GRANULAR_HEAD = """
-        units lj
-        atom_style sphere
-        atom_modify map array
-        boundary s s s
-        comm_modify vel yes
-        read_data {data}
-        pair_style granular
-        pair_coeff * * hertz/material 1e5 0.3 0.3 tangential mindlin NULL 1.0 0.5 damping tsuji
-        neighbor 0.2 bin
-"""
+        interactions = ["comm_modify vel yes", "pair_style zero 0.5", "pair_coeff * *"]
+        spins = ["variable wx atom 1e-2*sin(1.1*x+0.3*y)",
+                 "variable wy atom 1e-2*cos(0.9*y-0.4*z)",
+                 "variable wz atom 1e-2*sin(0.7*z+0.2*x)",
+                 "set group all omega v_wx v_wy v_wz"]
+    after = spins + ["variable vx atom 1e-3*sin(3.1*x+1.7*y)",
+                     "variable vy atom 1e-3*cos(2.3*y-1.1*z)",
+                     "variable vz atom 1e-3*sin(1.3*z+0.7*x)",
+                     "velocity all set v_vx v_vy v_vz",
+                     "fix nve all nve/sphere"]
+    name = "dense" if dense else "rve"
+    return Scene(rve, work / f"{name}.data", work / f"{name}.frame", "lj", True, interactions,
+                 neighbor=GRANULAR_SKIN, timestep=1e-3, after=after)
 
 
 def densify(work):
@@ -119,38 +118,53 @@ def densify(work):
     from rvelab.builders.surface import rereferenced
     from rvelab.frame import Frame
 
-    lmp = rvelab.lammps_instance()
-    lmp.commands_string(GRANULAR_HEAD.format(data=work / "rve.data") + f"""
-        timestep 1e-3
-        fix P all rve/periodic frame {work / 'rve.frame'} F 0.97 0 0 0 0.97 0 0 0 0.97
-        fix nve all nve/sphere
-        fix damp all viscous 2.0
-        run 6000
-        write_data {work / 'dense.data'} nocoeff
-    """)
-    n = lmp.get_natoms()
-    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(3 * n,)).reshape(n, 3)
-    rereferenced(Frame.read(work / "rve.frame"), x).write(work / "dense.frame")
-    lmp.close()
+    with LammpsRVE("P", work / "rve.frame", data=work / "rve.data", units="lj", granular=True,
+                   interactions=GRANULAR_CONTACT, timestep=1e-3, neighbor=GRANULAR_SKIN, penalty_energy=False,
+                   where="fix_overhead: densify") as sim:
+        sim.set_F(np.diag([0.97, 0.97, 0.97]))
+        sim.command(["fix nve all nve/sphere", "fix damp all viscous 2.0"])
+        sim.run(6000)
+        sim.command(f"write_data {work / 'dense.data'} nocoeff")
+        rereferenced(Frame.read(work / "rve.frame"), sim.positions()).write(work / "dense.frame")
 
 
-def instance(work, setup, style, args, frame):
-    log = work / f"log_{style.replace('/', '_') if style else 'nofix'}.lammps"
-    lmp = rvelab.lammps_instance(log=str(log))
-    lmp.commands_string(setup)
-    if style:
-        # F = 1: the fix does all its work, and no remap changes the contacts the pair
-        # style sees, so both runs do the same pair work
-        lmp.command(f"fix C all {style} frame {work / frame} {args}")
-        lmp.command("fix_modify C energy yes")
-        lmp.command("thermo_style custom step pe f_C[1]")
-    lmp.command("thermo 100")
-    lmp.command("run 0")
-    return lmp, log
+def baseline_setup(scene):
+    """LammpsRVE's set-up lines, in its order, without the constraint fix.
+
+    The run without a fix is the baseline of every ratio, and LammpsRVE always
+    creates its constraint, so this one instance is set up by hand; it must
+    stay the same set-up as LammpsRVE's (rvelab/lammps_rve.py) but for the fix.
+    """
+    return [f"units {scene.units}", "dimension 3", f"atom_style {'sphere' if scene.granular else 'atomic'}",
+            "atom_modify map array", "boundary s s s", f"read_data {scene.data}", *scene.interactions,
+            f"timestep {float(scene.timestep)!r}", f"neighbor {float(scene.neighbor)!r} bin",
+            "neigh_modify every 1 delay 0 check yes"]
+
+
+def instance(work, scene, constraint):
+    """(object to close, its LAMMPS instance, its log file) of one run, set up and through ``run 0``."""
+    log = work / f"log_{STYLES[constraint].replace('/', '_') if constraint else 'nofix'}.lammps"
+    tail = ["thermo 100", "run 0"]
+    if constraint is None:
+        lmp = rvelab.lammps_instance(log=str(log))
+        lmp.commands_list(baseline_setup(scene) + scene.after + tail)
+        return lmp, lmp, log
+    # F = 1: the fix does all its work, and no remap changes the contacts the pair
+    # style sees, so both runs do the same pair work
+    sim = LammpsRVE(constraint, scene.frame, data=scene.data, units=scene.units, granular=scene.granular,
+                    interactions=scene.interactions, timestep=scene.timestep, neighbor=scene.neighbor,
+                    penalty=scene.penalty.get(constraint, ()), where=f"fix_overhead: {STYLES[constraint]}")
+    # the timer breakdown is read from the log file; thermo asks for the fix's sigma_11 every 100 steps
+    sim.command([f"log {log}", *scene.after, f"thermo_style custom step pe f_{sim.fix_id}[1]", *tail])
+    return sim, sim.lmp, log
 
 
 def timed_run(lmp, log, steps):
-    """(steps per CPU second of this process, Modify seconds, loop seconds) of one run."""
+    """(steps per CPU second of this process, Modify seconds, loop seconds) of one run.
+
+    The same raw ``run`` for every instance: LammpsRVE.run says ``post no``,
+    which leaves out the timer breakdown read here from the log.
+    """
     t0 = time.process_time()
     lmp.command(f"run {steps} pre no")
     rate = steps / (time.process_time() - t0)
@@ -163,28 +177,31 @@ def timed_run(lmp, log, steps):
 def bench(name, scene, steps, repeats, workdir):
     work = Path(workdir) / name.split("-")[0]  # granular and granular-loose share the packing
     work.mkdir(parents=True, exist_ok=True)
-    rve, setup, penalty, frame = scene(work)
+    scene = scene(work)
+    rve = scene.rve
     print(f"\n{name}: {rve.natoms} atoms, {len(rve.frame.tags)} frame atoms, "
           f"{len(rve.frame.links)} links, {steps} steps x {repeats} repeats")
-    runs = {s: instance(work, setup, s, penalty.get(s, ""), frame) for s in STYLES}
-    results = {s: [] for s in STYLES}
+    runs = {c: instance(work, scene, c) for c in CONSTRAINTS}
+    results = {c: [] for c in CONSTRAINTS}
     for _ in range(repeats):
-        for s in STYLES:
-            results[s].append(timed_run(*runs[s], steps))
-            results[s].append(timed_run(*runs[s], steps))
-    for lmp, _ in runs.values():
-        lmp.close()
+        for c in CONSTRAINTS:
+            _, lmp, log = runs[c]
+            results[c].append(timed_run(lmp, log, steps))
+            results[c].append(timed_run(lmp, log, steps))
+    for owner, _, _ in runs.values():
+        owner.close()
     print(f"{'fix':>13} {'steps/CPU s':>12} {'CPU ratio':>10} {'step us':>9} {'fix us':>8} "
           f"{'fix share of step':>18}")
     base = np.array(results[None])
     base_modify = np.median(base[:, 1]) / steps
-    for s in STYLES:
-        r = np.array(results[s])
+    for c in CONSTRAINTS:
+        r = np.array(results[c])
         step = np.median(r[:, 2]) / steps
         fix = np.median(r[:, 1]) / steps - base_modify
         ratio = np.median(base[:, 0] / r[:, 0])
-        cost = "" if s is None else f"{1e6 * fix:8.1f} {fix / step:18.2%}"
-        print(f"{s or 'none':>13} {np.median(r[:, 0]):12.1f} {ratio:10.3f} {1e6 * step:9.1f} {cost}")
+        cost = "" if c is None else f"{1e6 * fix:8.1f} {fix / step:18.2%}"
+        print(f"{STYLES[c] if c else 'none':>13} {np.median(r[:, 0]):12.1f} {ratio:10.3f} {1e6 * step:9.1f} "
+              f"{cost}")
 
 
 def main():

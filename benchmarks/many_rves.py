@@ -17,44 +17,37 @@ from pathlib import Path
 
 import numpy as np
 
-import rvelab
+from rvelab import LammpsRVE
 from rvelab.builders.crystal import fcc_cube
 from rvelab.builders.islands import islands
+from rvelab.lammps_rve import STYLES
 from rvelab.library import output_array, set_F
-from rvelab.outputs import NOUT
+from rvelab.outputs import NOUT, RVEOutputs
 
 LJ_A = (4 / 0.9) ** (1 / 3)
+CONSTRAINT = {style: c for c, style in STYLES.items()}  # rve/periodic -> P, ...
 
 
 def setup(work, k, style):
     rve = islands(fcc_cube(2, LJ_A), k, gap=3.5)
     rve.write_data(work / "many.data")
     rve.frame.write(work / "many.frame")
-    lmp = rvelab.lammps_instance()
-    lmp.commands_string(f"""
-        units lj
-        atom_style atomic
-        atom_modify map array
-        boundary s s s
-        read_data {work / 'many.data'}
-        pair_style lj/cut 2.5
-        pair_coeff 1 1 1.0 1.0
-        neighbor 0.3 bin
-        fix C all {style} frame {work / 'many.frame'} penalty 40
-        fix nve all nve
-        run 0 post no
-    """)
-    return lmp, rve
+    sim = LammpsRVE(CONSTRAINT[style], work / "many.frame", data=work / "many.data", units="lj",
+                    interactions=["pair_style lj/cut 2.5", "pair_coeff 1 1 1.0 1.0"], neighbor=0.3,
+                    penalty=[40.0], penalty_energy=False, where=f"many_rves: {k} RVEs under {style}")
+    sim.command(["fix nve all nve", "run 0 post no"])
+    return sim, rve
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rves", type=int, default=1000)
     parser.add_argument("--steps", type=int, default=5)
-    parser.add_argument("--style", default="rve/periodic")
+    parser.add_argument("--style", default="rve/periodic", choices=list(CONSTRAINT))
     args = parser.parse_args()
     work = Path(tempfile.mkdtemp())
-    lmp, rve = setup(work, args.rves, args.style)
+    sim, rve = setup(work, args.rves, args.style)
+    lmp, fix = sim.lmp, sim.fix_id
     k = args.rves
     print(f"{k} RVEs x {rve.natoms // k} atoms = {rve.natoms} atoms, {len(rve.frame.tags)} frame "
           f"atoms, {args.style}")
@@ -62,27 +55,32 @@ def main():
     rows = []
     for step in range(args.steps):
         f = np.eye(3) + 0.002 * (step + 1) * rng.uniform(-1, 1, size=(k, 3, 3))
+        # the one-call library functions themselves are what is timed (sim.set_F and
+        # sim.outputs() wrap them with LammpsRVE's bookkeeping)
         t0 = time.perf_counter()
-        set_F(lmp, "C", f)
+        set_F(lmp, fix, f)
         t1 = time.perf_counter()
-        lmp.command("run 1 post no")
+        sim.run(1)
         t2 = time.perf_counter()
-        out = output_array(lmp, "C")
+        out = output_array(lmp, fix)
         t3 = time.perf_counter()
         assert out.shape == (k, NOUT) and np.all(np.isfinite(out))
         rows.append((t1 - t0, t2 - t1, t3 - t2))
-    # the naive route, once
+    # the naive route, once: one fix_modify command per RVE and one extract_fix call per
+    # output entry, raw on the instance, since that per-element access is what is compared
     f = np.eye(3) + 0.001 * rng.uniform(-1, 1, size=(k, 3, 3))
     t0 = time.perf_counter()
     for i in range(k):
-        lmp.command(f"fix_modify C F {i + 1} " + " ".join(repr(float(v)) for v in f[i].ravel()))
+        lmp.command(f"fix_modify {fix} F {i + 1} " + " ".join(repr(float(v)) for v in f[i].ravel()))
     t1 = time.perf_counter()
-    lmp.command("run 1 post no")
+    sim.run(1)
     t2 = time.perf_counter()
-    naive = np.array([[lmp.extract_fix("C", 0, 2, i, j) for j in range(NOUT)] for i in range(k)])
+    naive = np.array([[lmp.extract_fix(fix, 0, 2, i, j) for j in range(NOUT)] for i in range(k)])
     t3 = time.perf_counter()
-    assert np.allclose(naive, output_array(lmp, "C"))
-    lmp.close()
+    naive, ref = RVEOutputs.from_array(naive), sim.outputs()
+    assert all(np.allclose(getattr(naive, name), getattr(ref, name))
+               for name in ("sigma", "P", "volume", "residual", "rotation", "energy"))
+    sim.close()
 
     print(f"{'step':>4} {'set_F ms':>9} {'run 1 ms':>9} {'outputs ms':>11} {'(set+out)/run':>14}")
     for i, (ts, tr, to) in enumerate(rows):

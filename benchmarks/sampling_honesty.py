@@ -26,33 +26,23 @@ from pathlib import Path
 
 import numpy as np
 
-import rvelab
+from rvelab import LammpsRVE
 from rvelab.build import fcc_cube, islands
-from rvelab.demo import CU_LATTICE, CU_MASS
-from rvelab.sampling import initial_velocity_command, sample_load_step, thermostat_commands
+from rvelab.sampling import initial_velocity_command, thermostat_commands
 
+CU_LATTICE = 3.615  # Å, the Cu_mishin1 equilibrium lattice constant
+CU_MASS = 63.546  # g/mol
 PROTOCOLS = [(1000, 500, 10), (1000, 2000, 1), (6000, 2000, 1)]
 
 
 def run(d, kind, seed, n_relax, n_avg, every, temperature=300.0, damp=0.1):
-    lmp = rvelab.lammps_instance()
-    lmp.commands_string(f"""
-        units metal
-        boundary s s s
-        read_data {d / 'rve.data'}
-        pair_style eam/alloy
-        pair_coeff * * Cu_mishin1.eam.alloy Cu
-        neighbor 1.0 bin
-        timestep 0.002
-        fix C all rve/periodic frame {d / 'rve.frame'} inertia yes
-        fix_modify C energy yes
-    """)
-    lmp.command(initial_velocity_command(2 * temperature, seed))
-    for line in thermostat_commands(kind, temperature, damp, seed):
-        lmp.command(line)
-    res = sample_load_step(lmp, "C", n_relax, n_avg, every, series=True)
-    lmp.close()
-    return res
+    with LammpsRVE("P", d / "rve.frame", data=d / "rve.data", units="metal",
+                   interactions=["pair_style eam/alloy", "pair_coeff * * Cu_mishin1.eam.alloy Cu"],
+                   timestep=0.002, neighbor=1.0, fix_options="inertia yes",
+                   where=f"sampling_honesty: {kind}, seed {seed}") as sim:
+        sim.command([initial_velocity_command(2 * temperature, seed)]
+                    + list(thermostat_commands(kind, temperature, damp, seed)))
+        return sim.sample(n_relax, n_avg, every, series=True)
 
 
 def main():

@@ -931,6 +931,27 @@ void FixRVE::set_F_constant(int first, int n, const double *f)
   f_stale = 1;
 }
 
+/* ----------------------------------------------------------------------
+   library access: the guard's penalty modes (omega^2 = eps lambda, lambda
+   with ftm2v) and the current penalties, 0 while still to be chosen
+------------------------------------------------------------------------- */
+
+std::vector<FixRVE::ModeInfo> FixRVE::stability_modes(double &eps_f_now, double &eps_c_now)
+{
+  gather_reference();
+  std::vector<Mode> modes;
+  penalty_modes(modes);
+  std::vector<ModeInfo> out;
+  for (const Mode &m : modes) out.push_back({m.name, m.lambda * force->ftm2v, m.rotational});
+  eps_f_now = eps_f_auto ? 0.0 : eps_f;
+  eps_c_now = (rotation_flag && !eps_c_auto) ? eps_c : 0.0;
+  return out;
+}
+
+/* ----------------------------------------------------------------------
+   library access: outputs of all RVEs, nrve x NOUT (collective)
+------------------------------------------------------------------------- */
+
 void FixRVE::copy_outputs(double *dst)
 {
   reduce_outputs();

@@ -57,8 +57,18 @@ class FixRVE : public Fix {
   // library access (rve_library.cpp): F of RVEs first..first+n-1 (0-based) as
   // constants, n x 9 row-major; outputs of all RVEs, nrve x NOUT (collective)
   int rve_count() const { return nrve; }
+  double smallest_det() const { return min_det; }
   void set_F_constant(int first, int n, const double *f);
   void copy_outputs(double *dst);
+  // the penalty modes of the stability guard, omega^2 = eps * lambda (lambda with
+  // the unit style's ftm2v), and the penalties (0 while still to be chosen at
+  // the first run); collective
+  struct ModeInfo {
+    std::string name;
+    double lambda;
+    int rotational;
+  };
+  std::vector<ModeInfo> stability_modes(double &eps_f_now, double &eps_c_now);
 
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -233,8 +243,6 @@ class FixRVE : public Fix {
   void apply_frame_forces(bool torques);
   void tally_frame_support();                // sum (aframe + centroid forces) (x) (xframe - O)
   static double inertia(double m, double r) { return 0.4 * m * r * r; }    // solid sphere
-
-  const char *style_name() const { return style; }
 
  private:
   FSpec parse_F(int iarg, int narg, char **arg);

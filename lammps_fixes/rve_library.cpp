@@ -17,6 +17,7 @@
 using namespace LAMMPS_NS;
 
 static std::string last_error;
+static std::string last_modes;    // the modes of the last rvelab_fix_modes call
 
 static FixRVE *find_rve_fix(void *handle, const char *id)
 {
@@ -54,10 +55,36 @@ int rvelab_fix_nrve(void *handle, const char *id, int *nrve)
   return guarded([&] { *nrve = find_rve_fix(handle, id)->rve_count(); });
 }
 
+// the smallest det F the fix accepts (keyword min_det), written to *value
+int rvelab_fix_min_det(void *handle, const char *id, double *value)
+{
+  return guarded([&] { *value = find_rve_fix(handle, id)->smallest_det(); });
+}
+
 // constant F (n x 9, row-major) for RVEs first..first+n-1 (0-based)
 int rvelab_fix_set_F(void *handle, const char *id, int first, int n, const double *f)
 {
   return guarded([&] { find_rve_fix(handle, id)->set_F_constant(first, n, f); });
+}
+
+// penalty modes of the stability guard (collective): *n modes, one line each in
+// rvelab_last_modes() as "lambda rotational name" (omega^2 = eps lambda, lambda
+// with the unit style's ftm2v); the current penalties in eps[0] (eps_f) and
+// eps[1] (eps_c), 0 while still to be chosen at the first run
+int rvelab_fix_modes(void *handle, const char *id, int *n, double *eps)
+{
+  return guarded([&] {
+    const auto modes = find_rve_fix(handle, id)->stability_modes(eps[0], eps[1]);
+    last_modes.clear();
+    for (const auto &m : modes)
+      last_modes += fmt::format("{:.17g} {} {}\n", m.lambda, m.rotational, m.name);
+    *n = (int) modes.size();
+  });
+}
+
+const char *rvelab_last_modes()
+{
+  return last_modes.c_str();
 }
 
 // outputs of all RVEs, nrve x NOUT (collective: every rank must call)

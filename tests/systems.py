@@ -4,6 +4,9 @@ import numpy as np
 
 from rvelab.frame import Frame, RVEInfo
 
+CU_LATTICE = 3.615  # Angstrom, Cu_mishin1 equilibrium lattice constant
+CU_MASS = 63.546
+
 
 def lj_cube(lmp, cells=3, style="atomic", density=0.9, sort=True, pair="lj/cut 2.5"):
     """An fcc block of cells^3 LJ unit cells including its far faces, in a shrink-wrapped box.

@@ -131,9 +131,7 @@ def test_granular_rve_runs_under_rve_linear(which, request, lmp, tmp_path):
 
 @pytest.mark.parametrize("style", ["rve/periodic", "rve/traction"])
 def test_granular_rve_runs_under_periodic_and_traction(style, pack3d, lmp, tmp_path):
-    """Once the P and S fixes exist: a few steps with their defaults lose no atom."""
-    if not lmp.has_style("fix", style):
-        pytest.skip(f"fix {style} is not in this plugin yet")
+    """A few steps under the P and S fixes with their defaults lose no atom."""
     run_under_frame_fix(lmp, granular_rve(pack3d), tmp_path, style=style, options="")
 
 

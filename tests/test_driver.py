@@ -8,6 +8,7 @@ import pytest
 
 from rvelab.driver import run_scene
 from rvelab.loadpath import build_path
+from rvelab.cli import default_scene
 from rvelab.scene import load_scene
 
 SCENES = "inputs/scenes"
@@ -74,7 +75,7 @@ def test_scene_runs_end_to_end_with_schema_and_bounds(tmp_path, name, extra):
 
 def test_default_scene_first_load_steps_converge_and_keep_the_bounds(tmp_path):
     """The README's scene: every compression step relaxes to E_kin/E_kin,max <= tol, D >= P >= S."""
-    scene = load_scene(f"{SCENES}/default.toml")
+    scene = load_scene(default_scene())
     out = run_scene(scene, tmp_path / "default.h5", progress=lambda line: None)
     path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
     first = scene["load"]["compression_steps"] + 1
@@ -131,6 +132,7 @@ def test_a_scene_imports_and_builds_only_what_it_needs(tmp_path):
 
     code = f"""
 import sys
+from rvelab.cli import default_scene
 from rvelab.scene import load_scene
 from rvelab import driver
 for name in ("granular-2d-quick", "cu-static-quick"):

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from rvelab.contacts import FrameContacts
-from rvelab.driver import _check_finite, run_scene
+from rvelab.driver import run_scene
+from rvelab.load_steps import check_finite
 from rvelab.errors import ContactLossWarning, RVEError
 from rvelab.frame import Frame, RVEInfo
 from rvelab.scene import load_scene
@@ -132,5 +133,5 @@ def test_a_non_finite_stress_stops_the_run_with_the_step_named():
               "frame_lost_contacts": 5}
     with pytest.raises(RVEError, match=r"scene x, constraint S, load step 3: the homogenized stress \(sigma\) "
                                        r"is not finite; 7 frame particles have no contact \(5 lost"):
-        _check_finite(record, "scene x, constraint S, load step 3")
-    _check_finite({"sigma": np.zeros((3, 3)), "P": np.zeros((3, 3))}, "fine")
+        check_finite(record, "scene x, constraint S, load step 3")
+    check_finite({"sigma": np.zeros((3, 3)), "P": np.zeros((3, 3))}, "fine")

@@ -16,7 +16,7 @@ import pytest
 
 import rvelab
 from rvelab.build import fcc_cube
-from rvelab.outputs import rve_outputs
+from rvelab.library import rve_outputs
 from rvelab.validate.crystal_rve import STYLES
 from rvelab.validate.materials import CU_MISHIN, EV_A3_GPA
 

@@ -46,7 +46,7 @@ def test_simple_shear_to_one(kind):
         sigma_f = rec.sigma
         rve.lmp.command("fix_modify C F " + " ".join(repr(float(v)) for v in (r.T @ f).ravel()))
         rve.lmp.command("run 0 post no")
-        from rvelab.outputs import rve_outputs
+        from rvelab.library import rve_outputs
 
         sigma_u = rve_outputs(rve.lmp, "C").sigma
         assert np.abs(sigma_u - r.T @ sigma_f @ r).max() <= 1e-9 * np.abs(sigma_f).max()

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 
 from rvelab.errors import StabilityError
-from rvelab.outputs import rve_outputs
+from rvelab.library import rve_outputs
 from rvelab.stability import check_deformation
 from rvelab.validate.crystal_rve import CrystalRVE
 
@@ -136,24 +136,9 @@ def test_isotropic_det_1e_3_is_accepted_and_meaningless():
 
 def test_traction_reports_an_inverted_frame(tmp_path):
     """Under det F = 1e-3 the S frame turns inside out (enclosed volume < 0); the fix should say so."""
-    from rvelab.engine import lammps_instance
-
-    rve = CrystalRVE(3, "S", ftol=1e-6, workdir=tmp_path)
     log = tmp_path / "log.lammps"
-    rve.lmp.close()
-    rve.lmp = lammps_instance(log=str(log))
-    rve.lmp.commands_string(f"""
-        units metal
-        atom_style atomic
-        atom_modify map array
-        boundary s s s
-        read_data {tmp_path / 'rve.data'}
-        {rve.material.pair_commands()}
-        neighbor 1.0 bin
-        fix C all rve/traction frame {tmp_path / 'rve.frame'} penalty 1.0 min_det 0
-        fix_modify C energy yes
-        minimize 0 1e-6 10000 100000
-    """)
+    rve = CrystalRVE(3, "S", penalty=1.0, ftol=1e-6, workdir=tmp_path, extra="min_det 0", log=str(log))
+    rve.lmp.command("minimize 0 1e-6 10000 100000")
     set_f(rve, ISOTROPIC)
     refused = None
     try:

@@ -197,7 +197,8 @@ def test_serial_and_two_ranks_give_the_same_result(tmp_path):
 
 
 def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
-    from rvelab.fe2.solver import Interrupted, run_fe2
+    from rvelab.fe2.solver import run_fe2
+    from rvelab.lifecycle import Interrupted
 
     scene = load_scene(square_scene(tmp_path, load_steps=3))
     full = run_fe2(scene, tmp_path / "full.h5", progress=lambda *a: None)
@@ -246,14 +247,14 @@ def test_a_collapsed_element_stops_the_run_naming_the_element():
     from rvelab.fe2.solver import check_deformation
 
     F = np.broadcast_to(np.eye(3), (6, 3, 3)).copy()
-    check_deformation(F, 3, "here")  # intact: nothing happens
+    check_deformation(F, 3, "here", min_det=0.01)  # intact: nothing happens
     F[4, :2, :2] = [[0.924, -0.282], [1.694, -0.509]]  # det F = 0.0074
     with pytest.raises(RVEError, match=r"here: .* element 1 \(sampling point 4: det F = 0.007"):
-        check_deformation(F, 3, "here")
+        check_deformation(F, 3, "here", min_det=0.01)
 
 
 def test_farm_refuses_an_F_under_which_islands_would_touch(tmp_path):
-    from rvelab.driver import build_rve
+    from rvelab.scene_rve import build_rve
     from rvelab.errors import RVEError
     from rvelab.fe2.comm import SerialComm
     from rvelab.fe2.farm import RVEFarm
@@ -277,7 +278,7 @@ def test_farm_refuses_an_F_under_which_islands_would_touch(tmp_path):
 
 
 def test_farm_counts_the_particles_that_left_their_rves_frame(tmp_path):
-    from rvelab.driver import build_rve
+    from rvelab.scene_rve import build_rve
     from rvelab.errors import RVEError
     from rvelab.fe2.comm import SerialComm
     from rvelab.fe2.farm import FIX, RVEFarm
@@ -288,7 +289,7 @@ def test_farm_counts_the_particles_that_left_their_rves_frame(tmp_path):
     rve = build_rve(scene)
     farm = RVEFarm(rve, 3, micro_settings(scene, float(np.mean(rve.radii))), tmp_path, SerialComm(), 3)
     try:
-        lmp = farm.instances[0]
+        lmp = farm.instances[0].lmp
         n = farm.natoms
         x = lmp.numpy.extract_atom("x")
         tags = np.asarray(lmp.numpy.extract_atom("id"))[:lmp.extract_setting("nlocal")]

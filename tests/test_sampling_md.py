@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rvelab.build import fcc_cube, islands
-from rvelab.demo import CU_LATTICE, CU_MASS
+from systems import CU_LATTICE, CU_MASS
 from rvelab.errors import SetupError
 from rvelab.sampling import (
     initial_velocity_command,

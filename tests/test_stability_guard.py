@@ -90,7 +90,7 @@ def test_default_penalty_sits_at_a_quarter_of_the_limiting_frequency(lmp_factory
 def test_limit_carries_the_force_to_acceleration_factor_of_the_unit_style(lmp_factory, tmp_path):
     """metal units: omega^2 = eps_f ftm2v / m, so the limit is 4 m / (ftm2v dt^2), and 0.9 of it runs."""
     from rvelab.builders.crystal import fcc_cube
-    from rvelab.demo import CU_LATTICE, CU_MASS
+    from systems import CU_LATTICE, CU_MASS
 
     fcc_cube(3, CU_LATTICE, mass=CU_MASS).write(tmp_path)
 

@@ -16,6 +16,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 __version__ = "0.1.0"
 
 __all__ = [
+    "LammpsRVE",
+    "StabilityLimit",
     "lammps_instance",
     "Frame",
     "RVEError",
@@ -30,6 +32,8 @@ __all__ = [
 ]
 
 _LAZY = {
+    "LammpsRVE": "rvelab.lammps_rve",
+    "StabilityLimit": "rvelab.lammps_rve",
     "lammps_instance": "rvelab.engine",
     "Frame": "rvelab.frame",
     "RVEError": "rvelab.errors",
@@ -39,7 +43,7 @@ _LAZY = {
     "RVEWarning": "rvelab.errors",
     "ContactLossWarning": "rvelab.errors",
     "RVEOutputs": "rvelab.outputs",
-    "rve_outputs": "rvelab.outputs",
+    "rve_outputs": "rvelab.library",
 }
 
 

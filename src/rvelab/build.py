@@ -13,7 +13,7 @@ Every builder returns an :class:`RVE`; ``RVE.write(dir)`` writes ``rve.data``,
 """
 
 from rvelab.builders.ase_io import from_ase, periodic_crystal, to_ase
-from rvelab.builders.crystal import CrystalRVE, crystal_block, fcc_cube
+from rvelab.builders.crystal import crystal_block, fcc_cube
 from rvelab.builders.granular import Packing, granular_rve, max_overlap, periodic_packing
 from rvelab.builders.islands import islands
 from rvelab.builders.lattice2d import triangular_lattice
@@ -24,7 +24,6 @@ from rvelab.builders.thesis import CRYSTAL, GRANULAR, counts_table, crystal_setu
 
 __all__ = [
     "RVE",
-    "CrystalRVE",
     "Packing",
     "crystal_block",
     "fcc_cube",

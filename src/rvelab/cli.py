@@ -1,12 +1,38 @@
 """Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``,
-``rvelab run``, ``rvelab plot``, ``rvelab validate``."""
+``rvelab run``, ``rvelab plot``, ``rvelab validate``.
+
+``run`` and ``demo`` hand a scene to the runner of its kind (:data:`RUNNERS`),
+``plot`` a result file to the plot of its kind (:data:`PLOTS`).
+"""
 
 import argparse
 import importlib.metadata as md
 import sys
-from pathlib import Path
+from importlib import import_module
+from importlib.resources import files
 
 import rvelab
+
+#: scene kind -> (module, function) that runs it: ``f(scene, out, resume=..., progress=...)``
+RUNNERS = {
+    "granular": ("rvelab.driver", "run_scene"),
+    "atomistic": ("rvelab.driver", "run_scene"),
+    "fe2": ("rvelab.fe2.solver", "run_fe2"),
+}
+
+#: result kind -> (module, function) of its overview plot ``f(result, png) -> png``; others: the default
+PLOTS = {"fe2": ("rvelab.fe2.plot", "plot_fe2")}
+DEFAULT_PLOT = ("rvelab.plot", "plot_result")
+
+
+def _function(entry):
+    module, name = entry
+    return getattr(import_module(module), name)
+
+
+def default_scene(quick=False):
+    """The packaged default scene (``rvelab/scenes/default.toml``, or its quick variant)."""
+    return files("rvelab") / "scenes" / ("default-quick.toml" if quick else "default.toml")
 
 
 def cmd_info(args):
@@ -27,10 +53,7 @@ def cmd_info(args):
 
 
 def cmd_demo(args):
-    from rvelab.demo import run_demo
-
-    run_demo(out=args.out, plot=not args.no_plot)
-    return 0
+    return _run(str(default_scene(args.quick)), args.out, resume=args.resume, plot=not args.no_plot)
 
 
 def _report(rve, out):
@@ -167,48 +190,33 @@ def _show_rvelab_warnings():
 
 
 def cmd_run(args):
+    return _run(args.scene, args.out, resume=args.resume, plot=not args.no_plot)
+
+
+def _run(scene_file, out, resume, plot):
+    """Run a scene file with the runner of its kind; plot and name the result (on MPI rank 0)."""
     import warnings
 
-    from rvelab.driver import Interrupted, run_scene
+    from rvelab.engine import launcher_rank_size
+    from rvelab.lifecycle import Interrupted
     from rvelab.scene import load_scene
 
-    scene = load_scene(args.scene)
-    out = args.out or f"results/{scene.name}.h5"
-    progress = lambda line: print(line, flush=True)  # noqa: E731
-    if scene.kind == "fe2":
-        from rvelab.fe2.solver import Interrupted as FE2Interrupted, run_fe2
-
-        rank0 = _mpi_rank() == 0
-        if rank0:
-            Path(out).parent.mkdir(parents=True, exist_ok=True)
-        try:
-            run_fe2(scene, out, resume=args.resume, progress=progress)
-        except FE2Interrupted as err:
-            print(err, file=sys.stderr)
-            return 130
-        if rank0 and not args.no_plot:
-            print(f"plot: {_plot(out)}")
-        if rank0:
-            print(f"results: {out}")
-        return 0
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    scene = load_scene(scene_file)
+    out = out or f"results/{scene.name}.h5"
+    runner = _function(RUNNERS[scene.kind])
+    rank0 = launcher_rank_size()[0] == 0
     try:
         with warnings.catch_warnings():
             _show_rvelab_warnings()
-            run_scene(scene, out, resume=args.resume, progress=progress)
+            runner(scene, out, resume=resume, progress=lambda line: print(line, flush=True))
     except Interrupted as err:
-        print(err, file=sys.stderr)
+        print(f"rvelab: {err}", file=sys.stderr)
         return 130
-    if not args.no_plot:
-        print(f"plot: {_plot(out)}")
-    print(f"results: {out}")
+    if rank0:
+        if plot:
+            print(f"plot: {_plot(out)}")
+        print(f"results: {out}")
     return 0
-
-
-def _mpi_rank():
-    import os
-
-    return int(os.environ.get("PMI_RANK", os.environ.get("OMPI_COMM_WORLD_RANK", "0")))
 
 
 def _plot(result, png=None):
@@ -217,13 +225,7 @@ def _plot(result, png=None):
 
     with h5py.File(result, "r") as h5:
         kind = h5.attrs.get("kind", "")
-    if kind == "fe2":
-        from rvelab.fe2.plot import plot_fe2
-
-        return plot_fe2(result, png)
-    from rvelab.plot import plot_result
-
-    return plot_result(result, png)
+    return _function(PLOTS.get(kind, DEFAULT_PLOT))(result, png)
 
 
 def cmd_plot(args):
@@ -242,9 +244,11 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="rvelab", description=rvelab.__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("info", help="versions, plugin path and fix styles").set_defaults(func=cmd_info)
-    demo = sub.add_parser("demo", help="run the default scene (Cu crystal RVE under D)")
-    demo.add_argument("--out", default="results/demo.h5", help="HDF5 result file")
-    demo.add_argument("--no-plot", action="store_true", help="skip the PNG plot")
+    demo = sub.add_parser("demo", help="run the default scene: a 3D frictional packing under D, P and S")
+    demo.add_argument("--quick", action="store_true", help="its quick variant (100 spheres, 4 load steps)")
+    demo.add_argument("--out", help="HDF5 result file (default results/<scene name>.h5)")
+    demo.add_argument("--resume", action="store_true", help="continue from the last completed load step")
+    demo.add_argument("--no-plot", action="store_true", help="skip the PNG overview")
     demo.set_defaults(func=cmd_demo)
     add_build_parser(sub)
     run = sub.add_parser("run", help="run a scene (TOML) into an HDF5 result file")

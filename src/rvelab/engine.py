@@ -17,6 +17,18 @@ _mpi_handle = None
 _default_comm = None  # communicator of instances created without one (None: MPI_COMM_WORLD)
 
 
+def launcher_rank_size():
+    """(rank, size) of this process as the MPI launcher (mpiexec) set them; (0, 1) without one.
+
+    Read from the environment (Hydra's PMI_RANK/PMI_SIZE, Open MPI's
+    OMPI_COMM_WORLD_*), so nothing of MPI is loaded to find out.
+    """
+    env = os.environ
+    rank = int(env.get("PMI_RANK", env.get("OMPI_COMM_WORLD_RANK", "0")))
+    size = int(env.get("PMI_SIZE", env.get("OMPI_COMM_WORLD_SIZE", "1")))
+    return rank, size
+
+
 def mpi_library_path() -> str:
     """Path of ``libmpi.so.12`` shipped by the mpich wheel."""
     try:
@@ -120,3 +132,21 @@ def commands(lmp, lines, where=""):
         except Exception as exc:  # the lammps module raises plain Exception
             prefix = f"{where}: " if where else ""
             raise SetupError(f"{prefix}LAMMPS command '{line.strip()}' failed: {exc}") from exc
+
+
+class OwnsLammps:
+    """Mixin: ``self.lmp`` is closed by :meth:`close` or at the end of a ``with`` block."""
+
+    lmp = None
+
+    def close(self):
+        """Close the LAMMPS instance (also at the end of a ``with`` block)."""
+        if self.lmp is not None:
+            self.lmp.close()
+            self.lmp = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -14,7 +14,7 @@ import ctypes
 import numpy as np
 
 from rvelab.errors import SetupError
-from rvelab.outputs import NOUT
+from rvelab.outputs import NOUT, RVEOutputs
 
 _lib = None
 
@@ -31,6 +31,9 @@ def _plugin():
         lib.rvelab_fix_nrve.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_int)]
         lib.rvelab_fix_set_F.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_int, ctypes.c_int, dptr]
         lib.rvelab_fix_outputs.argtypes = [ctypes.c_void_p, ctypes.c_char_p, dptr]
+        lib.rvelab_fix_modes.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_int), dptr]
+        lib.rvelab_last_modes.restype = ctypes.c_char_p
+        lib.rvelab_fix_min_det.argtypes = [ctypes.c_void_p, ctypes.c_char_p, ctypes.POINTER(ctypes.c_double)]
         _lib = lib
     return _lib
 
@@ -45,6 +48,13 @@ def rve_count(lmp, fix_id):
     n = ctypes.c_int(0)
     _check(_plugin().rvelab_fix_nrve(lmp.lmp, fix_id.encode(), ctypes.byref(n)), f"fix {fix_id}")
     return n.value
+
+
+def min_det(lmp, fix_id):
+    """The smallest det F fix ``fix_id`` accepts (its ``min_det`` keyword; default 0.01)."""
+    v = ctypes.c_double(0.0)
+    _check(_plugin().rvelab_fix_min_det(lmp.lmp, fix_id.encode(), ctypes.byref(v)), f"fix {fix_id}")
+    return v.value
 
 
 def set_F(lmp, fix_id, F, first=0):
@@ -74,3 +84,28 @@ def output_array(lmp, fix_id):
     out = np.empty((rve_count(lmp, fix_id), NOUT))
     _check(_plugin().rvelab_fix_outputs(lmp.lmp, fix_id.encode(), out), f"outputs(fix {fix_id})")
     return out
+
+
+def rve_outputs(lmp, fix_id, rve=0):
+    """:class:`~rvelab.outputs.RVEOutputs` of RVE ``rve`` (0-based) of fix ``fix_id``, in one call."""
+    return RVEOutputs.from_row(output_array(lmp, fix_id)[rve])
+
+
+def penalty_modes(lmp, fix_id):
+    """The penalty modes the fix's stability guard checks, and its penalties (collective).
+
+    Returns ``(modes, eps_f, eps_c)``: ``modes`` a list of ``(name, lam, rotational)``
+    with ``omega^2 = eps lam`` (``eps`` = eps_c for a rotational mode, else
+    eps_f; ``lam`` in the unit style's units, the force-to-acceleration factor
+    included); ``eps_f`` and ``eps_c`` are None while the fix still has to choose
+    them at its first run (then ``omega dt = 0.5`` for the stiffest mode).
+    """
+    n = ctypes.c_int(0)
+    eps = np.zeros(2)
+    lib = _plugin()
+    _check(lib.rvelab_fix_modes(lmp.lmp, fix_id.encode(), ctypes.byref(n), eps), f"modes(fix {fix_id})")
+    modes = []
+    for line in lib.rvelab_last_modes().decode().splitlines():
+        lam, rot, name = line.split(" ", 2)
+        modes.append((name, float(lam), bool(int(rot))))
+    return modes, (float(eps[0]) or None), (float(eps[1]) or None)

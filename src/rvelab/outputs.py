@@ -1,10 +1,12 @@
-"""Read the outputs of an rve fix into numpy (the one place that knows the indices).
+"""The outputs of an rve fix: the one place that knows their columns.
 
 The fix's global vector (RVE 1) and global array (one row per RVE) hold,
 0-based: 0-8 Cauchy stress sigma (row-major), 9-17 first Piola-Kirchhoff
 stress P, 18 current volume |v|, 19 largest position residual, 20 largest
 frame rotation angle (rad), 21 penalty energy. Stresses are force/area in
-LAMMPS units; :func:`to_pressure_units` converts them.
+LAMMPS units; :func:`to_pressure_units` converts them. Everything else reads
+them by name (:class:`RVEOutputs`, :data:`COLUMNS`); the library calls that
+fetch them are in :mod:`rvelab.library`.
 """
 
 from dataclasses import dataclass
@@ -14,28 +16,55 @@ import numpy as np
 OSIGMA, OPK1, OVOL, ORESID, OROT, OENERGY, NOUT = 0, 9, 18, 19, 20, 21, 22
 
 
+#: the named outputs and their columns: (first column, shape of one RVE's value)
+COLUMNS = {
+    "sigma": (OSIGMA, (3, 3)),
+    "P": (OPK1, (3, 3)),
+    "volume": (OVOL, ()),
+    "residual": (ORESID, ()),
+    "rotation": (OROT, ()),
+    "penalty_energy": (OENERGY, ()),
+}
+
+
 @dataclass
 class RVEOutputs:
-    """Homogenized outputs of one RVE (LAMMPS force/area, volume, energy units)."""
+    """Homogenized outputs of one RVE, or of K RVEs with a leading axis K.
 
-    sigma: np.ndarray  # (3, 3) Cauchy stress, tension positive
-    P: np.ndarray  # (3, 3) first Piola-Kirchhoff stress
-    volume: float  # current volume |v| (area in 2D)
+    Units are LAMMPS's: stresses force/area (multiply by ``nktv2p`` for the
+    unit style's pressure unit, :meth:`in_pressure_units`), volume, energy.
+    """
+
+    sigma: np.ndarray  # (3, 3) or (K, 3, 3) Cauchy stress, tension positive
+    P: np.ndarray  # (3, 3) or (K, 3, 3) first Piola-Kirchhoff stress
+    volume: float  # current volume |v| (area in 2D); (K,) for K RVEs
     residual: float  # largest constraint position residual
     rotation: float  # largest frame rotation angle from its target, rad
     energy: float  # penalty energy
 
     @classmethod
     def from_row(cls, row):
-        row = np.asarray(row, dtype=float)
-        return cls(
-            sigma=row[OSIGMA : OSIGMA + 9].reshape(3, 3),
-            P=row[OPK1 : OPK1 + 9].reshape(3, 3),
-            volume=float(row[OVOL]),
-            residual=float(row[ORESID]),
-            rotation=float(row[OROT]),
-            energy=float(row[OENERGY]),
-        )
+        """The outputs of one RVE from one row of the fix's array (or its global vector)."""
+        return cls.from_array(np.asarray(row, dtype=float)[None, :NOUT], single=True)
+
+    @classmethod
+    def from_array(cls, rows, single=False):
+        """The outputs of K RVEs from the fix's (K, 22) array; ``single``: drop the axis K (K = 1)."""
+        rows = np.asarray(rows, dtype=float)
+        k = rows.shape[0]
+        named = {}
+        for name, (first, shape) in COLUMNS.items():
+            size = int(np.prod(shape, dtype=int))
+            value = rows[:, first:first + size].reshape((k,) + shape)
+            named[name] = (value[0] if shape else float(value[0])) if single else value
+        named["energy"] = named.pop("penalty_energy")
+        return cls(**named)
+
+    def in_pressure_units(self, nktv2p):
+        """The same outputs with sigma and P in the unit style's pressure unit (bar for metal)."""
+        from dataclasses import replace
+
+        return replace(self, sigma=self.sigma * nktv2p, P=self.P * nktv2p)
 
 
 def fix_vector(lmp, fix_id, n=NOUT):
@@ -43,13 +72,6 @@ def fix_vector(lmp, fix_id, n=NOUT):
     from lammps import LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR
 
     return np.array([lmp.extract_fix(fix_id, LMP_STYLE_GLOBAL, LMP_TYPE_VECTOR, i) for i in range(n)])
-
-
-def rve_outputs(lmp, fix_id, rve=0):
-    """:class:`RVEOutputs` of RVE ``rve`` (0-based) of fix ``fix_id``, read in one library call."""
-    from rvelab.library import output_array
-
-    return RVEOutputs.from_row(output_array(lmp, fix_id)[rve])
 
 
 def to_pressure_units(lmp, stress):

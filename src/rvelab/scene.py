@@ -14,8 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rvelab.errors import SetupError
-
-REQUIRED = object()
+from rvelab.fe2.scene import FE2_SCHEMA, FE2_SECTIONS
+from rvelab.fe2.scene import check as check_fe2
+from rvelab.schema import REQUIRED
 
 # section -> key -> (type or tuple of types, default or REQUIRED)
 SCHEMA = {
@@ -107,50 +108,16 @@ SCHEMA = {
         "dump_every": (int, 0),  # 0: no trajectory dump
         "rve_snapshots": (int, 4),  # fe2: RVEs whose particle positions are stored every load step
     },
-    # FE² scenes (rvelab.fe2): the RVE at every macro sampling point, the macro problem, the coupling
-    "micro": {
-        "jam_strain": ((int, float), 0.02),  # isotropic compression that jams the reference RVE
-        "alpha": ((int, float), 10.0),  # fix rve/relax damping, 1/time
-        "tol": ((int, float), 1e-4),  # E_kin / E_kin,max per RVE
-        "chunk": (int, 50),
-        "max_steps": (int, 20000),
-        "penalty": (list, []),
-        "rves_per_instance": (int, 16),
-        "max_outside": ((int, float), 0.05),  # fraction of an RVE's particles outside its frame box
-    },
-    "macro": {
-        "problem": (str, REQUIRED),  # patch | square | biaxial
-        "width": ((int, float), 1.0),
-        "height": ((int, float), 1.0),
-        "nx": (int, 2),
-        "ny": (int, 2),
-        "element": (str, "P1"),  # P1 | P2
-        "F": (list, []),  # patch: [F11, F12, F21, F22]
-        "displacement": ((int, float), 0.0),  # top nodes, vertical (negative: compression)
-        "pressure": ((int, float), 0.0),  # lateral confining pressure (positive: compressive)
-        "load_steps": (int, REQUIRED),
-        "pressure_steps": (int, 0),  # steps over which the pressure is ramped up
-        "density": ((int, float), 100.0),  # fictitious macro density
-        "alpha0": ((int, float), 2.0),
-        "dt_max": ((int, float), 5e-3),
-        "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max
-        "min_iterations": (int, 10),
-        "max_iterations": (int, 20000),
-        "damping": (str, "underwood"),  # underwood | thesis
-    },
-    "coupling": {
-        "scheme": (str, "staggered"),  # nested (thesis: relax every RVE at every macro step) | staggered
-        "micro_steps": (int, 10),  # staggered: micro steps per macro iteration
-    },
+    # the FE² sections ([micro], [macro], [coupling]) live with FE²: rvelab.fe2.scene.SCHEMA
 }
+SCHEMA.update(FE2_SCHEMA)
 
 KIND_SECTIONS = {
     "granular": {"required": {"scene", "build", "contact", "constraints", "load", "relax"},
                  "allowed": {"output"}},
     "atomistic": {"required": {"scene", "build", "potential", "constraints", "load"},
                   "allowed": {"md", "static", "output"}},
-    "fe2": {"required": {"scene", "build", "contact", "micro", "macro"},
-            "allowed": {"coupling", "output"}},
+    "fe2": FE2_SECTIONS,
 }
 
 
@@ -211,9 +178,9 @@ def validate(raw, path="<scene>", text=""):
     if kind not in KIND_SECTIONS:
         _fail(path, f"[scene] kind must be one of {', '.join(KIND_SECTIONS)}, got {kind!r}")
     rules = KIND_SECTIONS[kind]
-    for name in sorted(rules["required"] - set(raw)):
+    for name in sorted(set(rules["required"]) - set(raw)):
         _fail(path, f"a {kind} scene needs a [{name}] section")
-    for name in sorted(set(raw) - rules["required"] - rules["allowed"]):
+    for name in sorted(set(raw) - set(rules["required"]) - set(rules["allowed"])):
         _fail(path, f"section [{name}] does not apply to a {kind} scene")
     if kind == "atomistic" and ("md" in raw) == ("static" in raw):
         _fail(path, "an atomistic scene needs exactly one of [md] (finite temperature) or [static] (0 K)")
@@ -292,7 +259,11 @@ def _check_values(s, path):
 
 
 def _check_fe2(s, path):
-    """Values of an FE² scene: a 2D granular RVE under P on a plane-strain macro mesh."""
-    from rvelab.fe2.scene import check
+    """Values of an FE² scene: a 2D granular RVE under P on a plane-strain macro mesh.
 
-    check(s, lambda msg: _fail(path, msg))
+    Its optional sections are filled with their defaults first.
+    """
+    for name in FE2_SECTIONS["defaults"]:
+        if name not in s:
+            s[name] = {key: default for key, (_, default) in SCHEMA[name].items()}
+    check_fe2(s, lambda msg: _fail(path, msg))

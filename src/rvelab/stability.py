@@ -5,6 +5,35 @@ fixes check their own penalty modes (``rve_fix_common.rst``); this module does
 the same for Hertzian contacts, whose stiffness grows with the overlap, and
 checks a prescribed F before it is handed to a fix.
 
+When to use what
+----------------
+* :func:`check_deformation` refuses an F that no RVE can be driven to in one
+  affine step; :class:`rvelab.validate.crystal_rve.CrystalRVE` calls it before
+  every relaxation, and a driver of its own should too.
+* The Hertz functions are public utilities for *choosing* the time step of a
+  granular scene (``[scene] timestep`` with ``[contact] model = "hertz"``,
+  ``doc/scenes.md``) or of a hand-written deck. Nothing in rvelab calls them:
+  the scene driver does not check the contact time step (the stiffness of a
+  Hertz contact depends on overlaps and impact speeds that are known only
+  while the packing runs), and the fixes' stability guard covers only their
+  penalty modes. Use :func:`check_timestep` with :func:`hertz_stiffness` at
+  the largest overlap you expect for a quasi-static packing, and
+  :func:`check_hertz_timestep` (or :func:`hertz_critical_timestep`) with the
+  largest relative speed for impacts; take ``E*``, ``R*`` and ``m*`` of the
+  smallest particles (:func:`effective_modulus`, :func:`effective`). For
+  ``pair_style granular`` ``hertz k_n`` (force ``k_n sqrt(R* d) d``) use
+  ``E* = 0.75 k_n``. ``tests/test_extreme_hertz.py`` checks the formulas
+  against LAMMPS's own ``hertz/material`` contact and shows a pressed contact
+  blowing up within a few dozen steps at 1.1 times the critical step.
+
+Example: the default scene (E = 1e4, nu = 0.3, smallest radius 0.8, density
+1, ``lj`` units) at an overlap of 2 % of the smallest radius::
+
+    E = effective_modulus(1e4, 0.3)                      # 5494.5
+    R = effective(0.8, 0.8)                              # 0.4
+    m = effective(4 / 3 * math.pi * 0.8 ** 3, 4 / 3 * math.pi * 0.8 ** 3)
+    check_timestep(2e-3, hertz_stiffness(0.016, E, R), m)   # omega dt = 0.057: far below 2
+
 Hertz (normal, no damping), with effective modulus ``E*``, radius ``R*`` and
 mass ``m*``:
 

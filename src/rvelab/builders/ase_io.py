@@ -1,7 +1,11 @@
 """RVEs to and from :class:`ase.Atoms` (the ``ase`` extra; imported only here, when called).
 
 :func:`to_ase` stores the frame with the atoms, so :func:`from_ase` gives the
-same RVE back. :func:`from_ase` also builds RVEs from plain ASE structures:
+same RVE back, also through a file: ``ase.io.write(path, to_ase(rve),
+format="extxyz")`` then ``from_ase(ase.io.read(path))`` gives the RVE with its
+per-atom numbers rounded to the 8 decimals of the extxyz columns (positions,
+radii, area vectors, masses: 5e-9 absolute) and everything else exact.
+:func:`from_ase` also builds RVEs from plain ASE structures:
 
 * a periodic structure (``pbc`` all True, or True, True, False with z = 0 for
   2D) is cut into an RVE whose + faces are copies of its - faces
@@ -13,27 +17,40 @@ same RVE back. :func:`from_ase` also builds RVEs from plain ASE structures:
   surface layer (:func:`rvelab.builders.crystal.crystal_block`).
 """
 
+import json
+from urllib.parse import quote, unquote
+
 import numpy as np
 
+from rvelab.builders.crystal import crystal_block
+from rvelab.builders.granular import Packing, granular_rve
 from rvelab.builders.periodic_cut import cut_periodic, periodic_links
 from rvelab.builders.rve import RVE
 from rvelab.builders.surface import area_vectors, cell_surface, enclosed_volume
 from rvelab.errors import SetupError
+from rvelab.extras import require
 from rvelab.frame import Frame, RVEInfo
 
 _PREFIX = "rvelab_"
+#: characters of the summary's JSON text kept as they are; the others (``%``, ``\\``, non-ASCII)
+#: are %-escaped, because ASE's extxyz reader drops the backslashes of JSON string escapes
+_SAFE = "".join(chr(c) for c in range(32, 127) if chr(c) not in "%\\")
 
 
 def to_ase(rve):
     """The RVE as an :class:`ase.Atoms` with its frame.
 
     Arrays: ``rvelab_frame`` (1 for frame atoms), ``rvelab_area`` (A_q, zero off
-    the frame), ``radii`` (granular). ``info``: volume, origin, dimension,
-    links, facets (as tags) and the builder's summary entries. The cell is the
-    periodic cell (zero for a circular RVE); ``pbc`` is False: the RVE is an
-    island.
+    the frame), ``radii`` (granular), ``masses``. ``info``: ``rvelab_dimension``,
+    ``rvelab_volume``, ``rvelab_origin`` (3 floats), ``rvelab_density``,
+    ``rvelab_periodic``, ``rvelab_links`` and ``rvelab_facets`` (the tags as
+    flat int arrays, rows of 2 and of ``dimension``; left out when there are
+    none) and ``rvelab_summary`` (the builder's summary entries as %-escaped
+    JSON text). Every entry is a number, a flat array or a string, so it
+    survives ``ase.io`` in extxyz. The cell is the periodic cell (zero for a
+    circular RVE); ``pbc`` is False: the RVE is an island.
     """
-    from ase import Atoms
+    Atoms = require("ase", "converting an RVE to ase.Atoms", "ase").Atoms
 
     n = rve.natoms
     cell = np.zeros((3, 3)) if rve.cell is None else np.asarray(rve.cell, dtype=float)
@@ -53,13 +70,15 @@ def to_ase(rve):
     atoms.info.update({
         _PREFIX + "dimension": int(rve.dimension),
         _PREFIX + "volume": float(r0.volume),
-        _PREFIX + "origin": [float(c) for c in r0.origin],
-        _PREFIX + "links": np.asarray(fr.links, dtype=np.int64).tolist(),
-        _PREFIX + "facets": np.asarray(fr.facets, dtype=np.int64).tolist(),
+        _PREFIX + "origin": np.asarray(r0.origin, dtype=float),
         _PREFIX + "density": float(rve.density),
         _PREFIX + "periodic": rve.cell is not None,
-        _PREFIX + "summary": dict(rve.info),
     })
+    # extxyz writes an empty array as an empty value, which swallows the next entry
+    for key, tags in (("links", fr.links), ("facets", fr.facets)):
+        if len(tags):
+            atoms.info[_PREFIX + key] = np.asarray(tags, dtype=np.int64).reshape(-1)
+    atoms.info[_PREFIX + "summary"] = quote(json.dumps(dict(rve.info)), safe=_SAFE)
     return atoms
 
 
@@ -105,8 +124,6 @@ def from_ase(atoms, *, dimension=None, thickness=0.0, density=1.0, builder="from
         if abs(np.linalg.det(cell[:dimension, :dimension])) == 0.0:
             raise SetupError(f"{builder}: periodic atoms need a cell of nonzero volume")
         if "radii" in atoms.arrays:
-            from rvelab.builders.granular import Packing, granular_rve
-
             packing = Packing(positions=x, radii=np.asarray(atoms.arrays["radii"], dtype=float), cell=cell,
                               lo=np.zeros(3), dimension=dimension, seed=-1, info={"source": "ase"})
             return granular_rve(packing, density=density, info={"builder": builder})
@@ -114,8 +131,6 @@ def from_ase(atoms, *, dimension=None, thickness=0.0, density=1.0, builder="from
     if np.any(pbc[:dimension]):
         raise SetupError(f"{builder}: pbc must be all True (periodic) or all False (a block) in the "
                          f"first {dimension} directions, got {pbc.tolist()}")
-    from rvelab.builders.crystal import crystal_block
-
     return crystal_block(x, dimension, thickness=thickness, builder=builder, mass=mass)
 
 
@@ -135,7 +150,7 @@ def periodic_crystal(positions, cell, dimension, *, mass=1.0, builder="periodic_
     faces = np.abs(s) < tol
     if len(np.unique(np.round(s, 9), axis=0)) != len(s):
         raise SetupError(f"{builder}: two atoms coincide modulo the cell")
-    cut = cut_periodic(x, cell, lo, faces, s, d)
+    cut = cut_periodic(x, cell, faces, s, d)
     fidx = np.nonzero(cut.frame)[0]
     facets = cell_surface(cut.t[fidx], d)
     xf = cut.positions[fidx]
@@ -152,19 +167,25 @@ def periodic_crystal(positions, cell, dimension, *, mass=1.0, builder="periodic_
 
 
 def _rve_back(atoms):
+    """The RVE stored by :func:`to_ase` (also its earlier form: links, facets as
+    lists of rows, origin as a list, the summary as a dict)."""
     info = atoms.info
     n = len(atoms)
     d = int(info[_PREFIX + "dimension"])
     flag = atoms.arrays[_PREFIX + "frame"].astype(bool)
     tags = np.nonzero(flag)[0] + 1
     area = atoms.arrays[_PREFIX + "area"][flag]
-    fr = Frame(d, [RVEInfo(volume=float(info[_PREFIX + "volume"]), origin=tuple(info[_PREFIX + "origin"]),
-                           tag_range=(1, n))],
-               tags=tags, area=area, links=np.asarray(info[_PREFIX + "links"], dtype=np.int64).reshape(-1, 2),
-               facets=np.asarray(info[_PREFIX + "facets"], dtype=np.int64).reshape(-1, d))
+    links, facets = (np.asarray(info.get(_PREFIX + key, []), dtype=np.int64).reshape(-1, k)
+                     for key, k in (("links", 2), ("facets", d)))
+    origin = tuple(float(c) for c in np.asarray(info[_PREFIX + "origin"], dtype=float))
+    fr = Frame(d, [RVEInfo(volume=float(info[_PREFIX + "volume"]), origin=origin, tag_range=(1, n))],
+               tags=tags, area=area, links=links, facets=facets)
     cell = np.array(atoms.cell.array, dtype=float) if info.get(_PREFIX + "periodic", True) else None
     radii = atoms.arrays["radii"].astype(float) if "radii" in atoms.arrays else None
+    summary = info.get(_PREFIX + "summary", {})
+    if isinstance(summary, str):
+        summary = json.loads(unquote(summary))
     masses = atoms.get_masses()
     return RVE(positions=atoms.get_positions(), dimension=d, frame=fr, cell=cell, radii=radii,
                density=float(info.get(_PREFIX + "density", 1.0)),
-               mass=float(masses[0]) if n else 1.0, info=dict(info.get(_PREFIX + "summary", {})))
+               mass=float(masses[0]) if n else 1.0, info=dict(summary))

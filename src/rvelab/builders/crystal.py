@@ -14,9 +14,6 @@ from rvelab.builders.surface import area_vectors, cell_surface, enclosed_volume,
 from rvelab.errors import SetupError
 from rvelab.frame import Frame, RVEInfo
 
-#: kept for code written against the first fcc_cube
-CrystalRVE = RVE
-
 _TOL = 1e-9  # relative to the block size: "on a face"
 
 

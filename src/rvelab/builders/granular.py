@@ -383,7 +383,7 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
         if i != corner:
             faces[i, np.argmax(dist[i] / r[i])] = False
     faces[corner] = True
-    cut = cut_periodic(packing.positions, cell, packing.lo, faces, t, d)
+    cut = cut_periodic(packing.positions, cell, faces, t, d)
     x = cut.positions
     if d == 2:
         x[:, 2] = 0.0

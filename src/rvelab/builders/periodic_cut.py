@@ -86,7 +86,7 @@ class PeriodicCut:
     frame: np.ndarray
 
 
-def cut_periodic(positions, cell, lo, faces, wrapped_t, dimension):
+def cut_periodic(positions, cell, faces, wrapped_t, dimension):
     """Cut a periodic configuration into an RVE with exact translate faces.
 
     Parameters
@@ -95,15 +95,15 @@ def cut_periodic(positions, cell, lo, faces, wrapped_t, dimension):
         One image of every periodic atom (any image).
     cell : (3, 3) float array
         Lattice vectors P_alpha as rows (2D: the third row is e_z).
-    lo : (3,) float array
-        Cell origin (the corner where all cell coordinates are 0).
     faces : (n, dimension) bool array
         ``faces[i, a]`` is True if atom i is on the boundary pair of direction a.
     wrapped_t : (n, dimension) float array
         Cell coordinates in which the boundary is at 0 (it may differ from the
         affine coordinates for a cell with curved sides); atoms on a face of
         direction a are placed at their image nearest to ``wrapped_t[a] = 0``,
-        the others at their image with ``wrapped_t[a]`` in [0, 1).
+        the others at their image with ``wrapped_t[a]`` in [0, 1). The caller
+        computes them from its cell origin; the cut itself needs no origin (it
+        only shifts atoms by whole lattice vectors).
     dimension : int
 
     Returns

@@ -76,9 +76,3 @@ class RVE:
         from rvelab.builders.write import write_rve
 
         return write_rve(self, out)
-
-    def to_ase(self):
-        """The RVE as an :class:`ase.Atoms` (needs the ``ase`` extra)."""
-        from rvelab.builders.ase_io import to_ase
-
-        return to_ase(self)

@@ -5,7 +5,7 @@ sets PMI_SIZE / the Hydra environment), so a serial run needs no mpi4py. The
 MPI library of the mpich wheel is loaded before mpi4py so both use it.
 """
 
-import os
+from rvelab.extras import require
 
 
 class SerialComm:
@@ -32,18 +32,13 @@ class SerialComm:
 
 def world():
     """COMM_WORLD if this process is one of several MPI ranks, else :class:`SerialComm`."""
-    size = int(os.environ.get("PMI_SIZE", os.environ.get("OMPI_COMM_WORLD_SIZE", "1")))
-    if size <= 1:
+    from rvelab.engine import launcher_rank_size, preload_mpi
+
+    if launcher_rank_size()[1] <= 1:
         return SerialComm()
-    from rvelab.engine import preload_mpi
 
     preload_mpi()
-    try:
-        from mpi4py import MPI
-    except ImportError as exc:
-        from rvelab.errors import SetupError
-
-        raise SetupError("an FE² run on several MPI ranks needs mpi4py: pip install 'rvelab[fe2]'") from exc
+    MPI = require("mpi4py.MPI", "an FE² run on several MPI ranks", "fe2")
     comm = MPI.COMM_WORLD
     return comm
 
@@ -52,6 +47,6 @@ def self_communicator(comm):
     """The communicator of one rank alone: MPI_COMM_SELF under MPI, None (the default) serially."""
     if isinstance(comm, SerialComm):
         return None
-    from mpi4py import MPI
+    MPI = require("mpi4py.MPI", "an FE² run on several MPI ranks", "fe2")
 
     return MPI.COMM_SELF

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rvelab.errors import SetupError
+from rvelab.extras import require
 
 DAMPINGS = ("underwood", "thesis")
 
@@ -42,6 +43,7 @@ class StableStep:
     """
 
     def __init__(self, mesh, mass, free):
+        require("skfem", "FE² (scikit-fem)", "fe2")
         from skfem import BilinearForm
         from skfem.helpers import ddot, sym_grad, trace, eye
 

@@ -25,12 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from rvelab.engine import commands, lammps_instance
 from rvelab.errors import RVEError, SetupError
 from rvelab.frame import Frame
-from rvelab.library import output_array, set_F
-from rvelab.models import granular_restart_commands
-from rvelab.outputs import OPK1
+from rvelab.lammps_rve import LammpsRVE
+from rvelab.outputs import RVEOutputs
 
 FIX, RELAX = "rvelab_P", "rvelab_relax"
 
@@ -95,12 +93,15 @@ class RVEFarm:
             if restart is None or not (where / "rve.frame").exists():
                 layouts[g].write(where)
             if restart is None:
-                lmp = self._start(g, where / "rve.data", where / "rve.frame")
+                rve_g = self._start(g, where / "rve.data", where / "rve.frame")
             else:
-                lmp = self._resume(g, restart[g], where / "rve.frame")
-            self.instances[g] = lmp
+                rve_g = self._resume(g, restart[g], where / "rve.frame")
+            self.instances[g] = rve_g
         self.kinetic_max = np.zeros(self.count)
         self.last_P = None
+        # the smallest det F the fixes accept, the same on every rank (a rank may own no instance)
+        self.min_det = max(v for part in comm.allgather([r.min_det for r in self.instances.values()])
+                           for v in part)
 
     def _layout(self, rve, resuming):
         """The islands of every instance and the geometry the checks on F need.
@@ -130,45 +131,32 @@ class RVEFarm:
         self.reference, self.rmax = x, float(r.max())
         return layouts
 
-    # -- instances ------------------------------------------------------------------
-    def _setup_lines(self, frame):
-        m = self.micro
-        fix = f"fix {FIX} all rve/periodic frame {frame}"
-        if m.penalty:
-            fix += " penalty " + " ".join(repr(float(v)) for v in m.penalty)
-        return [f"timestep {m.timestep!r}", "neighbor 0.1 bin", "neigh_modify every 1 delay 0 check yes",
-                fix, f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}", "fix rvelab_2d all enforce2d",
-                "compute rvelab_ke all ke/atom", "compute rvelab_erot all erotate/sphere/atom"]
-
-    def _head(self):
-        return ["units lj", "dimension 2", "atom_style sphere", "atom_modify map array",
-                "boundary s s p", "comm_modify vel yes"]
-
-    def _instance(self):
+    # -- instances ----------------------------------------------------------------
+    def _rve(self, g, data=None, restart=None, frame=None):
+        """The :class:`LammpsRVE` of instance ``g``: its islands under one periodic fix, relaxed by rve/relax."""
         from rvelab.fe2.comm import self_communicator
 
-        return lammps_instance(comm=self_communicator(self.comm))
+        m = self.micro
+        where = f"fe2 farm, instance {g}" + (" (from checkpoint)" if restart is not None else "")
+        rve = LammpsRVE("P", frame, data=data, restart=restart, granular=True, interactions=m.contact,
+                        timestep=m.timestep, neighbor=0.1, penalty=m.penalty, fix_id=FIX, penalty_energy=False,
+                        comm=self_communicator(self.comm), where=where)
+        rve.command([f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}",
+                     "compute rvelab_ke all ke/atom", "compute rvelab_erot all erotate/sphere/atom"])
+        return rve
 
     def _start(self, g, data, frame):
-        lmp = self._instance()
-        where = f"fe2 farm, instance {g}"
-        commands(lmp, self._head() + [f"read_data {data}"] + self.micro.contact, where=where)
-        commands(lmp, self._setup_lines(frame), where=where)
-        return lmp
+        return self._rve(g, data=data, frame=frame)
 
     def _resume(self, g, blob, frame):
-        lmp = self._instance()
-        where = f"fe2 farm, instance {g} (from checkpoint)"
         with tempfile.TemporaryDirectory(dir=self.work) as tmp:
             path = Path(tmp) / "instance.restart"
             path.write_bytes(blob)
-            commands(lmp, granular_restart_commands(path), where=where)
-        commands(lmp, self._setup_lines(frame), where=where)
-        return lmp
+            return self._rve(g, restart=path, frame=frame)
 
     def close(self):
-        for lmp in self.instances.values():
-            lmp.close()
+        for rve in self.instances.values():
+            rve.close()
         self.instances = {}
 
     # -- F in, P out ----------------------------------------------------------------
@@ -178,8 +166,8 @@ class RVEFarm:
         if F.shape != (self.count, 3, 3):
             raise SetupError(f"fe2 farm: F must have shape ({self.count}, 3, 3), got {F.shape}")
         self._check_room(F)
-        for g, lmp in self.instances.items():
-            set_F(lmp, FIX, F[self.groups[g]])
+        for g, rve in self.instances.items():
+            rve.set_F(F[self.groups[g]])
         self.F = F.copy()
 
     def _check_room(self, F):
@@ -206,8 +194,7 @@ class RVEFarm:
 
     def first_piola(self):
         """P (K, 3, 3) of every RVE, the same on all ranks."""
-        mine = {g: output_array(lmp, FIX)[:, OPK1:OPK1 + 9].reshape(-1, 3, 3)
-                for g, lmp in self.instances.items()}
+        mine = {g: rve.outputs().P for g, rve in self.instances.items()}
         out = np.empty((self.count, 3, 3))
         for part in self.comm.allgather(mine):
             for g, p in part.items():
@@ -216,14 +203,18 @@ class RVEFarm:
         return out
 
     def outputs(self):
-        """All 22 outputs (K, 22) of every RVE (columns of :mod:`rvelab.outputs`)."""
-        mine = {g: output_array(lmp, FIX) for g, lmp in self.instances.items()}
-        out = None
+        """:class:`RVEOutputs` of every RVE (leading axis K), on all ranks."""
+        mine = {g: rve.outputs() for g, rve in self.instances.items()}
+        names = ("sigma", "P", "volume", "residual", "rotation", "energy")
+        out = {}
         for part in self.comm.allgather(mine):
-            for g, rows in part.items():
-                out = np.empty((self.count, rows.shape[1])) if out is None else out
-                out[self.groups[g]] = rows
-        return out
+            for g, o in part.items():
+                for name in names:
+                    value = getattr(o, name)
+                    if name not in out:
+                        out[name] = np.empty((self.count,) + value.shape[1:])
+                    out[name][self.groups[g]] = value
+        return RVEOutputs(**out)
 
     # -- stepping -------------------------------------------------------------------
     def kinetic_energies(self):
@@ -231,7 +222,8 @@ class RVEFarm:
         from lammps import LMP_STYLE_ATOM, LMP_TYPE_VECTOR
 
         mine = {}
-        for g, lmp in self.instances.items():
+        for g, rve in self.instances.items():
+            lmp = rve.lmp
             n = lmp.extract_setting("nlocal")
             tags = np.asarray(lmp.numpy.extract_atom("id"))[:n]
             ke = np.zeros(n)
@@ -247,8 +239,8 @@ class RVEFarm:
 
     def advance(self, steps):
         """Run every instance ``steps`` steps; returns the micro steps done (RVE-steps, all ranks)."""
-        for g, lmp in self.instances.items():
-            commands(lmp, f"run {int(steps)} post no", where=f"fe2 farm, instance {g}")
+        for rve in self.instances.values():
+            rve.run(steps)
         return int(steps) * self.count
 
     def relax(self):
@@ -263,9 +255,9 @@ class RVEFarm:
         done = np.zeros(self.count, dtype=bool)
         steps_total, n = 0, 0
         while n < m.max_steps:
-            for g, lmp in self.instances.items():
+            for g, rve in self.instances.items():
                 if not done[self.groups[g]].all():
-                    commands(lmp, f"run {m.chunk} post no", where=f"fe2 farm, instance {g}")
+                    rve.run(m.chunk)
             n += m.chunk
             ke = self.kinetic_energies()
             active = np.zeros(self.count, dtype=bool)
@@ -283,15 +275,7 @@ class RVEFarm:
     # -- checkpoints ----------------------------------------------------------------
     def restart_blobs(self):
         """Restart files of all instances as bytes, on rank 0 (None elsewhere)."""
-        mine = {}
-        for g, lmp in self.instances.items():
-            fd, name = tempfile.mkstemp(suffix=".restart", dir=self.work)
-            os.close(fd)
-            try:
-                commands(lmp, f"write_restart {name}", where=f"fe2 farm, instance {g}")
-                mine[g] = Path(name).read_bytes()
-            finally:
-                os.unlink(name)
+        mine = {g: rve.restart_bytes(self.work) for g, rve in self.instances.items()}
         parts = self.comm.gather(mine, root=0)
         if self.comm.rank != 0:
             return None
@@ -320,7 +304,8 @@ class RVEFarm:
         """Current positions (len(rves), N, 2) of the listed RVEs (in their islands), on all ranks."""
         want = set(int(k) for k in rves)
         mine = {}
-        for g, lmp in self.instances.items():
+        for g, rve in self.instances.items():
+            lmp = rve.lmp
             grp = self.groups[g]
             local = [k for k in grp if int(k) in want]
             if not local:

@@ -14,6 +14,7 @@ per edge midpoint).
 import numpy as np
 
 from rvelab.errors import SetupError
+from rvelab.extras import require
 
 SAMPLING = {
     "P1": (np.array([[1 / 3], [1 / 3]]), np.array([0.5])),
@@ -32,6 +33,7 @@ class MacroMesh:
     """
 
     def __init__(self, mesh, element="P1"):
+        require("skfem", "FE² (scikit-fem)", "fe2")
         from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector
 
         if element not in SAMPLING:
@@ -61,6 +63,7 @@ class MacroMesh:
 
     def internal_force(self, P):
         """f_int = int B^T P dV from P (npoints, 3, 3) (its in-plane 2x2 block)."""
+        require("skfem", "FE² (scikit-fem)", "fe2")
         from skfem import LinearForm
         from skfem.helpers import ddot, grad
 
@@ -69,7 +72,7 @@ class MacroMesh:
 
     def lumped_mass(self, density):
         """HRZ lumped mass per dof: consistent diagonal scaled to each element's mass."""
-        from skfem import Basis
+        Basis = require("skfem", "FE² (scikit-fem)", "fe2").Basis
 
         # the consistent diagonal needs an exact quadrature of N_a^2 (degree 2p)
         b = Basis(self.mesh, self._scalar, intorder=2 * (1 if self.element == "P1" else 2))
@@ -89,6 +92,7 @@ class MacroMesh:
     def boundary_load(self, where, traction):
         """Equivalent nodal forces of a dead traction ``traction(x, n)`` -> (2, ...)
         on the reference boundary facets whose midpoints satisfy ``where(x)``."""
+        require("skfem", "FE² (scikit-fem)", "fe2")
         from skfem import FacetBasis, LinearForm, ElementVector
         from skfem.helpers import dot
 

@@ -24,11 +24,12 @@ compression is positive.
 
 import numpy as np
 
+from rvelab.extras import require
 from rvelab.fe2.mesh import MacroMesh
 
 
 def rectangle(width, height, nx, ny):
-    from skfem import MeshTri
+    MeshTri = require("skfem", "FE² (scikit-fem)", "fe2").MeshTri
 
     return MeshTri.init_tensor(np.linspace(0.0, width, nx + 1), np.linspace(0.0, height, ny + 1))
 

@@ -1,20 +1,60 @@
-"""Checks of an FE² scene (``kind = "fe2"``, schema in ``rvelab.scene.SCHEMA`` and doc/scenes.md).
+"""The FE² sections of a scene (``kind = "fe2"``): their schema and checks (doc/scenes.md).
 
 An FE² scene has the RVE of a granular scene ([build], [contact]) in 2D, the
 micro relaxation ([micro]), the macro problem ([macro]) and the coupling
 scheme ([coupling], optional). Missing optional sections get their defaults.
 """
 
+from rvelab.schema import REQUIRED
+
 PROBLEMS = ("patch", "square", "biaxial")
 SCHEMES = ("nested", "staggered")
 
+#: the FE² sections, merged into :data:`rvelab.scene.SCHEMA`: section -> key -> (types, default)
+FE2_SCHEMA = {
+    "micro": {
+        "jam_strain": ((int, float), 0.02),  # isotropic compression that jams the reference RVE
+        "alpha": ((int, float), 10.0),  # fix rve/relax damping, 1/time
+        "tol": ((int, float), 1e-4),  # E_kin / E_kin,max per RVE
+        "chunk": (int, 50),
+        "max_steps": (int, 20000),
+        "penalty": (list, []),
+        "rves_per_instance": (int, 16),
+        "max_outside": ((int, float), 0.05),  # fraction of an RVE's particles outside its frame box
+    },
+    "macro": {
+        "problem": (str, REQUIRED),  # patch | square | biaxial
+        "width": ((int, float), 1.0),
+        "height": ((int, float), 1.0),
+        "nx": (int, 2),
+        "ny": (int, 2),
+        "element": (str, "P1"),  # P1 | P2
+        "F": (list, []),  # patch: [F11, F12, F21, F22]
+        "displacement": ((int, float), 0.0),  # top nodes, vertical (negative: compression)
+        "pressure": ((int, float), 0.0),  # lateral confining pressure (positive: compressive)
+        "load_steps": (int, REQUIRED),
+        "pressure_steps": (int, 0),  # steps over which the pressure is ramped up
+        "density": ((int, float), 100.0),  # fictitious macro density
+        "alpha0": ((int, float), 2.0),
+        "dt_max": ((int, float), 5e-3),
+        "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max
+        "min_iterations": (int, 10),
+        "max_iterations": (int, 20000),
+        "damping": (str, "underwood"),  # underwood | thesis
+    },
+    "coupling": {
+        "scheme": (str, "staggered"),  # nested (thesis: relax every RVE at every macro step) | staggered
+        "micro_steps": (int, 10),  # staggered: micro steps per macro iteration
+    },
+}
+
+#: the sections of an FE² scene; ``defaults`` are filled in when absent
+FE2_SECTIONS = {"required": ("scene", "build", "contact", "micro", "macro"), "allowed": ("coupling", "output"),
+                "defaults": ("coupling", "output")}
+
 
 def check(s, fail):
-    from rvelab.scene import SCHEMA
-
-    for name in ("coupling", "output"):
-        if name not in s:
-            s[name] = {key: default for key, (_, default) in SCHEMA[name].items()}
+    """Check the values of an FE² scene ``s`` (sections with defaults filled); ``fail(message)`` raises."""
     b, m, mi, c = s["build"], s["macro"], s["micro"], s["coupling"]
     if s["scene"]["units"] != "lj":
         fail(f"[scene] units: an FE² scene uses lj units (stress in the RVE's force/length), "

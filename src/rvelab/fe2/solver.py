@@ -20,24 +20,20 @@ so ``resume`` continues from the last completed load step.
 """
 
 import time
-from pathlib import Path
 
 import numpy as np
 
-import rvelab
-from rvelab.errors import RVEError, SetupError
-from rvelab.fe2 import microstructure
 from rvelab.engine import default_communicator
+from rvelab.errors import RVEError, SetupError
+from rvelab.extras import require
+from rvelab.fe2 import microstructure
 from rvelab.fe2.comm import self_communicator, world
 from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
 from rvelab.fe2.farm import MicroSettings, RVEFarm
 from rvelab.fe2.problems import make_problem
+from rvelab.lifecycle import result_attributes, run_lifecycle
 
 GROUP = "fe2"
-
-
-class Interrupted(RVEError):
-    """The run was stopped by a signal; the result file holds the completed load steps."""
 
 
 def micro_settings(scene, mean_radius):
@@ -52,29 +48,17 @@ def micro_settings(scene, mean_radius):
 
 def run_fe2(scene, out, resume=False, progress=print, comm=None):
     """Run the FE² scene ``scene`` into the HDF5 file ``out``; returns ``out``."""
-    from rvelab.driver import _install_signal_handlers, _restore_signal_handlers
-
+    require("skfem", "FE² (scikit-fem)", "fe2")  # before any folder, mesh or RVE
     comm = comm or world()
-    out = Path(out)
-    work = out.with_suffix(".work")
-    if resume and not out.exists():
-        raise SetupError(f"scene {scene.path}: --resume needs the result file {out}, which does not exist")
-    if comm.rank == 0:
-        work.mkdir(parents=True, exist_ok=True)
-    comm.barrier()
     say = progress if comm.rank == 0 else (lambda *a, **k: None)
-    previous = _install_signal_handlers()
     run = None
-    try:
-        run = FE2Run(scene, out, work, comm, resume, say)
-        run.run()
-    except KeyboardInterrupt:
-        raise Interrupted(f"scene {scene.name}: interrupted; {out} holds the completed load steps, "
-                          f"continue with --resume") from None
-    finally:
-        if run is not None:
-            run.close()
-        _restore_signal_handlers(previous)
+    with run_lifecycle(scene, out, resume, rank=comm.rank, barrier=comm.barrier) as paths:
+        try:
+            run = FE2Run(scene, paths.out, paths.work, comm, resume, say)
+            run.run()
+        finally:
+            if run is not None:
+                run.close()
     return out
 
 
@@ -129,7 +113,7 @@ class FE2Run:
         return self.comm.bcast(ref, root=0)
 
     def _build_reference(self, resume):
-        from rvelab.driver import build_rve
+        from rvelab.scene_rve import build_rve
 
         if resume and (self.work / "reference.pickle").exists():
             return microstructure.load(self.work)
@@ -161,15 +145,11 @@ class FE2Run:
         return np.array(picks[:n], dtype=int)
 
     def _attributes(self, ref):
-        import h5py
-
-        return {"scene_name": self.scene.name, "scene": self.scene.text, "kind": "fe2",
-                "units": "lj", "stress_unit": "lj force/length (2D)", "dimension": 2,
-                "scheme": self.scheme, "problem": self.macro["problem"], "element": self.macro["element"],
-                "rvelab_version": rvelab.__version__, "lammps_version": _lammps_version(),
-                "h5py_version": h5py.__version__, "ranks": self.comm.size,
-                "rves_per_instance": self.scene["micro"]["rves_per_instance"],
-                "rve_particles": ref.rve.natoms, "rve_modulus_estimate": ref.modulus}
+        return result_attributes(
+            self.scene, units="lj", stress_unit="lj force/length (2D)", dimension=2, scheme=self.scheme,
+            problem=self.macro["problem"], element=self.macro["element"], ranks=self.comm.size,
+            rves_per_instance=self.scene["micro"]["rves_per_instance"], rve_particles=ref.rve.natoms,
+            rve_modulus_estimate=ref.modulus)
 
     def _write_static(self, ref):
         m = self.mesh
@@ -208,7 +188,8 @@ class FE2Run:
         converged, ratio = False, 1.0
         for it in range(1, m["max_iterations"] + 1):
             F = self.mesh.deformation_gradients(s.d)
-            check_deformation(F, self.mesh.per_element, f"scene {self.scene.name}, load step {k}, macro iteration {it}")
+            check_deformation(F, self.mesh.per_element,
+                              f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
             self.farm.set_F(F)
             if self.scheme == "nested":
                 steps, _ = self.farm.relax()  # an RVE at max_steps still returns its stress
@@ -256,8 +237,8 @@ class FE2Run:
         outside = self.farm.outside()
         blobs = self.farm.restart_blobs()
         if self.comm.rank == 0:
-            record = {"F": self.F_last, "P": self.P_last, "sigma": outputs[:, :9].reshape(-1, 3, 3),
-                      "volume": outputs[:, 18], "d": s.d, "macro_iterations": iterations,
+            record = {"F": self.F_last, "P": self.P_last, "sigma": outputs.sigma,
+                      "volume": outputs.volume, "d": s.d, "macro_iterations": iterations,
                       "micro_steps": micro, "converged": float(converged), "kinetic_ratio": ratio,
                       "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0,
                       "rve_outside": outside}
@@ -311,20 +292,17 @@ class FE2Run:
             self.res.close()
 
 
-MIN_DET = 0.01  # the rve fixes' default min_det
-
-
-def check_deformation(F, per_element, where):
-    """Stop before an RVE is handed an F the fixes refuse: name the element and its det F.
+def check_deformation(F, per_element, where, min_det):
+    """Stop before an RVE is handed an F the fixes refuse (det F < ``min_det``): name the element and its det F.
 
     A macro element this distorted means the relaxation ran away or the material
     localised into one element; the result file keeps the completed load steps.
     """
     det = np.linalg.det(F)
     q = int(np.argmin(det))
-    if det[q] < MIN_DET:
+    if det[q] < min_det:
         raise RVEError(f"{where}: the macro deformation inverted or collapsed element {q // per_element} "
-                       f"(sampling point {q}: det F = {det[q]:.3g} < {MIN_DET}, F11 F12 F21 F22 = "
+                       f"(sampling point {q}: det F = {det[q]:.3g} < {min_det:g}, F11 F12 F21 F22 = "
                        f"{F[q, 0, 0]:.4g} {F[q, 0, 1]:.4g} {F[q, 1, 0]:.4g} {F[q, 1, 1]:.4g}); "
                        f"the completed load steps are in the result file. Try smaller load steps "
                        f"([macro] load_steps) or a smaller [macro] dt_max")
@@ -347,12 +325,6 @@ def check_rves_together(outside, natoms, max_outside, F, per_element, where):
                        f"= {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} {f[3]:.4g}. The macro deformation has "
                        f"localised beyond what a framed RVE can follow; this load step and the ones "
                        f"before it are in the result file (dataset rve_outside counts every RVE)")
-
-
-def _lammps_version():
-    import importlib.metadata as md
-
-    return md.version("lammps")
 
 
 def summary(path):

@@ -28,7 +28,13 @@ MEV = 1e3
 MIN_DECAY = 0.5
 
 
-def run(study, quick=True):
+def run(study):
+    """``(table, gaps)``: reference 4 and the gaps at F = I, ``{(hi, lo): [(n, gap / |V|), ...]}`` (eV/Å^3).
+
+    Uses every size that ``study`` holds for all of D, P and S; the quick and
+    the full run differ only in the sizes of their study, so there is no
+    ``quick`` switch here.
+    """
     t0 = time.perf_counter()
     table = Table("bounds", "4. Bounds D >= P >= S on the fcc Cu RVE (relaxed energies) and the gaps against size")
     common = sorted(set(study.sizes("D")) & set(study.sizes("P")) & set(study.sizes("S")))

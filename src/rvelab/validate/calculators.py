@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from rvelab.extras import require
 from rvelab.validate.lammps_atoms import evaluate
 from rvelab.validate.materials import AL_MORSE_GW, CU_MISHIN
 from rvelab.validate.report import Row, Table
@@ -76,7 +77,7 @@ def _rows(table, label, lammps, ase):
 
 def pair_distances_margin(atoms, lo, hi):
     """Smallest distance (Å) of any pair distance to the interval [lo, hi] (0 if one lies inside)."""
-    from ase.neighborlist import neighbor_list
+    neighbor_list = require("ase.neighborlist", "validation against ASE", "ase").neighbor_list
 
     d = neighbor_list("d", atoms, hi + 1.0)
     inside = (d >= lo) & (d <= hi)
@@ -85,9 +86,13 @@ def pair_distances_margin(atoms, lo, hi):
     return float(min(np.abs(d - lo).min(), np.abs(d - hi).min()))
 
 
-def run(quick=True):
-    """Table of reference 1 (the same rows in quick and full runs)."""
-    from ase.calculators.morse import MorsePotential
+def run():
+    """Table of reference 1.
+
+    The quick and the full run compute the same rows (a few seconds: four
+    108-atom configurations), so there is no ``quick`` switch.
+    """
+    MorsePotential = require("ase.calculators.morse", "validation against ASE", "ase").MorsePotential
 
     t0 = time.perf_counter()
     table = Table("calculators", "1. LAMMPS pair styles vs ASE calculators (same configurations)")

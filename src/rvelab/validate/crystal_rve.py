@@ -18,14 +18,10 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.build import fcc_cube
-from rvelab.engine import commands, lammps_instance
 from rvelab.errors import ConvergenceError, SetupError
-from rvelab.outputs import rve_outputs
+from rvelab.lammps_rve import STYLES, LammpsRVE
 from rvelab.stability import check_deformation
 from rvelab.validate.materials import CU_MISHIN
-from rvelab.validate.instance import OwnsLammps
-
-STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 
 #: Penalties of the quasi-static validation runs (metal units): D and P in eV/Å^2, S in eV/Å^6.
 #: Stiff enough that the frame's mean deformation departs from F by < 1e-5; the
@@ -63,7 +59,7 @@ class Record:
         return int(np.count_nonzero(self.nonaffine > threshold)) if self.nonaffine is not None else 0
 
 
-class CrystalRVE(OwnsLammps):
+class CrystalRVE:
     """fcc crystal RVE of ``n``^3 cells under constraint ``kind`` (``"D"``, ``"P"`` or ``"S"``).
 
     Parameters
@@ -86,6 +82,10 @@ class CrystalRVE(OwnsLammps):
         Where the RVE files go (default: a fresh temporary directory).
     threads : int
         OpenMP threads of the LAMMPS instance.
+    extra : str
+        More keywords of the fix line (``min_det 0``, ...).
+    log : str, optional
+        LAMMPS log file of the instance (default: none).
 
     Examples
     --------
@@ -95,7 +95,7 @@ class CrystalRVE(OwnsLammps):
     """
 
     def __init__(self, n, kind, material=CU_MISHIN, a=None, penalty=None, ftol=1e-8, maxiter=100000,
-                 workdir=None, threads=1, extra=""):
+                 workdir=None, threads=1, extra="", log=None):
         if kind not in STYLES:
             raise SetupError(f"CrystalRVE: kind must be one of {sorted(STYLES)}, got {kind!r}")
         self.n, self.kind, self.material = int(n), kind, material
@@ -114,24 +114,27 @@ class CrystalRVE(OwnsLammps):
         lo, hi = X.min(axis=0), X.max(axis=0)
         # interior: farther than one lattice constant from every face
         self._core = np.all((X > lo + 1.01 * self.a) & (X < hi - 1.01 * self.a), axis=1)
-        self.lmp = lammps_instance(threads=threads)
-        commands(self.lmp, f"""
-            units metal
-            atom_style atomic
-            atom_modify map array
-            boundary s s s
-            read_data {self.workdir / 'rve.data'}
-            {material.pair_commands()}
-            neighbor 1.0 bin
-            neigh_modify every 1 delay 0 check yes
-            fix C all {STYLES[kind]} frame {self.workdir / 'rve.frame'} penalty {self.penalty!r} {extra}
-            fix_modify C energy yes
-            thermo_style custom step pe fnorm f_C
-            min_style cg
-            min_modify dmax 0.05 line quadratic
-            timestep 1e-5
-        """, where=f"CrystalRVE({self.n}, {kind})")
+        self.sim = LammpsRVE(kind, self.workdir / "rve.frame", data=self.workdir / "rve.data", units="metal",
+                             interactions=material.pair_commands().splitlines(), timestep=1e-5, neighbor=1.0,
+                             penalty=[self.penalty], fix_options=extra, threads=threads, log=log,
+                             where=f"CrystalRVE({self.n}, {kind})")
+        self.sim.command(["thermo_style custom step pe fnorm f_C", "min_style cg",
+                          "min_modify dmax 0.05 line quadratic"])
         self._x_ref = None
+
+    @property
+    def lmp(self):
+        """The LAMMPS instance (None once closed)."""
+        return self.sim.lmp
+
+    def close(self):
+        self.sim.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
     @property
     def natoms(self):
@@ -139,8 +142,7 @@ class CrystalRVE(OwnsLammps):
 
     def positions(self):
         """(N, 3) current positions by tag."""
-        n = self.natoms
-        return np.ctypeslib.as_array(self.lmp.gather_atoms("x", 1, 3), shape=(3 * n,)).reshape(n, 3).copy()
+        return self.sim.positions()
 
     def frame_F(self):
         """Mean deformation gradient of the frame surface, (1/|V|) sum_q (x_q - O) (x) A_q."""
@@ -177,24 +179,26 @@ class CrystalRVE(OwnsLammps):
         where = f"CrystalRVE({self.n}, {self.kind}) at F = {F.ravel().round(6).tolist()}"
         if check:
             check_deformation(F, where=where)
-        t0, s0 = time.perf_counter(), self.lmp.extract_global("ntimestep")
+        sim = self.sim
+        t0, s0 = time.perf_counter(), sim.step
         if from_reference and self._x_ref is not None:
             # back to F = I (the remap happens at this run 0), then the saved relaxed reference
-            commands(self.lmp, ["fix_modify C F 1 0 0 0 1 0 0 0 1", "run 0 post no"], where=where)
-            self.lmp.scatter_atoms("x", 1, 3, np.ctypeslib.as_ctypes(self._x_ref.ravel()))
-        commands(self.lmp, "fix_modify C F " + " ".join(repr(float(v)) for v in F.ravel()), where=where)
+            sim.set_F(np.eye(3))
+            sim.command("run 0 post no", where=where)
+            sim.set_positions(self._x_ref)
+        sim.set_F(F)
         for _ in range(RESTARTS + 1):
             # CG's line search can stall above ftol (large RVEs, stiff penalties); a restart
             # from the current state resumes it
-            commands(self.lmp, f"minimize 0 {self.ftol!r} {self.maxiter} {10 * self.maxiter}", where=where)
+            sim.minimize(0.0, self.ftol, self.maxiter, 10 * self.maxiter)
             fnorm = float(self.lmp.get_thermo("fnorm"))
             if fnorm <= self.ftol:
                 break
-        its = self.lmp.extract_global("ntimestep") - s0
+        its = sim.step - s0
         if fnorm > self.ftol and strict:
             raise ConvergenceError(f"{where}: minimizer stopped after {its} iterations at force "
                                    f"norm {fnorm:.3e} eV/Å > ftol {self.ftol:.1e}")
-        o = rve_outputs(self.lmp, "C")
+        o = sim.output(0)
         x = self.positions()
         if self._x_ref is None:
             self._x_ref = x

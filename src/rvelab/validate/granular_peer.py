@@ -46,13 +46,12 @@ from pathlib import Path
 
 import numpy as np
 
-from rvelab.engine import commands, lammps_instance
+from rvelab.engine import OwnsLammps, commands, lammps_instance
 from rvelab.errors import ContactLossWarning
 from rvelab.loadpath import build_path
 from rvelab.outputs import stress_from_pressure
 from rvelab.relax import FIX as RELAX_FIX
 from rvelab.relax import QuasiStatic
-from rvelab.validate.instance import OwnsLammps
 from rvelab.validate.report import Row, Table
 
 #: MD steps of each ``fix deform`` increment of the periodic box
@@ -262,8 +261,9 @@ def run_case(n, seed, workdir=None, log=None):
     if workdir is None:
         with tempfile.TemporaryDirectory(prefix=f"rvelab-peer-{n}-") as tmp:
             return run_case(n, seed, tmp, log)
-    from rvelab import driver
     from rvelab.build import granular_rve, periodic_packing
+    from rvelab.load_steps import load_step
+    from rvelab.scene_rve import scene_rve
 
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
@@ -279,14 +279,14 @@ def run_case(n, seed, workdir=None, log=None):
 
     # rvelab: the driver's own instance and load step (fix rve/periodic)
     t0 = time.perf_counter()
-    lmp = driver._instance(scene, "P", work / "rve.data", work / "rve.frame", work, 0)
+    sim = scene_rve(scene, "P", work / "rve.data", work / "rve.frame", work)
     losses = 0
     try:
-        step = driver._step_function(scene, lmp, "P", work / "rve.frame")
-        virial = ContactVirial(lmp, *source_images(rve.positions, packing))
+        step = load_step(scene, sim, "P", work / "rve.frame")
+        virial = ContactVirial(sim.lmp, *source_images(rve.positions, packing))
         sig, raw, weighted, mult, steps = [], [], [], [], []
         for k, f in enumerate(path):
-            commands(lmp, "fix_modify C F " + " ".join(_f(v) for v in f.ravel()), where=f"P-RVE step {k}")
+            sim.set_F(f)
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always", ContactLossWarning)
                 record, _ = step(k)
@@ -298,7 +298,7 @@ def run_case(n, seed, workdir=None, log=None):
             mult.append(np.bincount(m, minlength=5)[1:5])
             steps.append(record["relax_steps"])
     finally:
-        lmp.close()
+        sim.close()
     out.update(rve_sigma=np.array(sig), rve_virial=np.array(raw), rve_weighted=np.array(weighted),
                multiplicity=np.array(mult), rve_steps=np.array(steps), rve_s=time.perf_counter() - t0,
                contact_loss_warnings=losses)

@@ -10,13 +10,15 @@ import os
 from dataclasses import dataclass
 from functools import lru_cache
 
+from rvelab.extras import require
+
 #: 1 eV/Å^3 in GPa
 EV_A3_GPA = 160.21766208
 
 
 @lru_cache(maxsize=4)
 def _eam(file):
-    from ase.calculators.eam import EAM
+    EAM = require("ase.calculators.eam", "validation against ASE", "ase").EAM
 
     from rvelab.engine import potentials_dir
 
@@ -72,7 +74,7 @@ class MorseMaterial:
         return f"pair_style morse {self.cutoff!r}\npair_coeff * * {self.D!r} {self.alpha!r} {self.r0!r}"
 
     def calculator(self):
-        from ase.calculators.morse import MorsePotential
+        MorsePotential = require("ase.calculators.morse", "validation against ASE", "ase").MorsePotential
 
         return MorsePotential(epsilon=self.D, r0=self.r0, rho0=self.alpha * self.r0,
                               rcut1=(self.cutoff - self.window) / self.r0, rcut2=self.cutoff / self.r0)

@@ -8,10 +8,9 @@ fcc needs no internal relaxation under homogeneous strain (every atom is a
 centre of inversion); the force norm after each strain is checked anyway.
 """
 
-from rvelab.engine import commands, lammps_instance
+from rvelab.engine import OwnsLammps, commands, lammps_instance
 from rvelab.errors import ConvergenceError
 from rvelab.outputs import stress_from_pressure
-from rvelab.validate.instance import OwnsLammps
 
 
 class PeriodicBox(OwnsLammps):
@@ -90,9 +89,3 @@ class PeriodicBox(OwnsLammps):
         gp, gm = self.strained_stress("xy", strain), self.strained_stress("xy", -strain)
         c44 = (gp[0, 1] - gm[0, 1]) / (2 * strain)
         return float(c11), float(c12), float(c44)
-
-
-def equilibrium_lattice(material, cells=4):
-    """Zero-pressure lattice constant (Å) of ``material`` from the periodic box."""
-    with PeriodicBox(material, cells) as box:
-        return box.relax_lattice()

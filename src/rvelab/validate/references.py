@@ -1,4 +1,4 @@
-"""ASE references: the Cauchy-Born stress and energy of a deformed periodic fcc cell.
+"""ASE references: the Cauchy-Born stress of a deformed periodic fcc cell.
 
 ASE is imported inside the functions (the ``ase`` extra). Stresses are 3 x 3
 Cauchy stresses in eV/Å^3, tension positive (ASE's sign convention is the same).
@@ -6,10 +6,12 @@ Cauchy stresses in eV/Å^3, tension positive (ASE's sign convention is the same)
 
 import numpy as np
 
+from rvelab.extras import require
+
 
 def fcc_cell(element, a, F=None, repeat=1):
     """Cubic fcc cell (4 atoms x repeat^3) deformed by F: cell rows and positions mapped by F."""
-    from ase.build import bulk
+    bulk = require("ase.build", "validation against ASE", "ase").bulk
 
     atoms = bulk(element, "fcc", a=float(a), cubic=True).repeat(int(repeat))
     if F is not None:
@@ -33,11 +35,3 @@ def cauchy_born_stress(material, F, a=None):
     atoms = fcc_cell(material.element, material.a0 if a is None else a, F)
     atoms.calc = material.calculator()
     return atoms.get_stress(voigt=False).copy()
-
-
-def cauchy_born_energy_density(material, F, a=None):
-    """Energy per reference volume (eV/Å^3) of the perfect periodic cell deformed by F."""
-    atoms = fcc_cell(material.element, material.a0 if a is None else a, F)
-    atoms.calc = material.calculator()
-    v0 = abs(np.linalg.det(atoms.cell.array)) / abs(np.linalg.det(np.asarray(F, dtype=float)))
-    return atoms.get_potential_energy() / v0

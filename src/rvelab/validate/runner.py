@@ -49,7 +49,7 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
         if out:
             table.write_csv(out / f"{table.name}.csv")
 
-    done(calculators.run(quick))
+    done(calculators.run())
 
     t0 = time.perf_counter()
     with PeriodicBox(material) as box:
@@ -79,7 +79,7 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
     done(shared_boundary.run(quick, log=None))
     el, consts = elastic.run(study, quick, box=box_c)
     done(el)
-    bd, gaps = bounds.run(study, quick)
+    bd, gaps = bounds.run(study)
     done(bd)
     peer, peer_cases = granular_peer.run(quick, log=log)
     done(peer)
@@ -95,11 +95,8 @@ def run_validation(quick=True, out=None, log=print, sizes=None, study=None):
                    "tables": {t.name: {"passed": t.passed, "rows": len(t.rows), "wall_s": t.wall} for t in tables}}
         (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         (out / "tables.md").write_text("\n\n".join(t.markdown() for t in tables) + "\n")
-        try:
-            from rvelab.validate.plots import plot_granular_peer, plot_size_errors
+        from rvelab.validate.plots import plot_granular_peer, plot_size_errors
 
-            plot_size_errors(errs, out / "cauchy_born_error_vs_n.png")
-            plot_granular_peer(peer_cases[0], out / "granular_peer_path.png")
-        except ImportError as exc:  # matplotlib is the 'plot' extra
-            log(f"no plots: {exc}")
+        plot_size_errors(errs, out / "cauchy_born_error_vs_n.png")
+        plot_granular_peer(peer_cases[0], out / "granular_peer_path.png")
     return tables

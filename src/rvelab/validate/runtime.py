@@ -30,7 +30,6 @@ Stresses: MD in GPa, granular in LAMMPS lj units; errors are relative to the
 largest stress component of the reference along the path unless stated.
 """
 
-import re
 import tempfile
 import time
 import tomllib
@@ -41,42 +40,27 @@ import numpy as np
 
 from rvelab.errors import ContactLossWarning
 
-STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
-
 # ---------------------------------------------------------------------------- MD
 
 
 def md_instance(kind, workdir, strain=0.01, temperature=300.0, seed=11, threads=1):
-    """An fcc Cu RVE (3^3 cells, 172 atoms) under ``kind`` at ``temperature``, ready to sample."""
-    import rvelab
+    """An fcc Cu RVE (3^3 cells, 172 atoms) under ``kind`` at ``temperature``, ready to sample (a LammpsRVE)."""
     from rvelab.build import fcc_cube
-    from rvelab.engine import commands
+    from rvelab.lammps_rve import LammpsRVE
     from rvelab.sampling import initial_velocity_command, thermostat_commands
     from rvelab.validate.materials import CU_MISHIN
 
     work = Path(workdir)
     if not (work / "rve.data").exists():
         fcc_cube(3, CU_MISHIN.a0, mass=CU_MISHIN.mass).write(work)
-    lmp = rvelab.lammps_instance(threads=threads)
-    where = f"MD window study, {kind}"
-    commands(lmp, f"""
-        units metal
-        atom_style atomic
-        atom_modify map array
-        boundary s s s
-        read_data {work / 'rve.data'}
-        {CU_MISHIN.pair_commands()}
-        neighbor 1.0 bin
-        neigh_modify every 1 delay 0 check yes
-        timestep 0.002
-        fix C all {STYLES[kind]} frame {work / 'rve.frame'} inertia yes
-        fix_modify C energy yes
-        minimize 0 1e-8 10000 100000
-        fix_modify C F {1 + strain!r} 0 0 0 1 0 0 0 1
-    """, where=where)
-    commands(lmp, [initial_velocity_command(2 * temperature, seed)]
-             + thermostat_commands("langevin", temperature, 0.1, seed + 1), where=where)
-    return lmp
+    rve = LammpsRVE(kind, work / "rve.frame", data=work / "rve.data", units="metal",
+                    interactions=CU_MISHIN.pair_commands().splitlines(), timestep=0.002, neighbor=1.0,
+                    fix_options="inertia yes", threads=threads, where=f"MD window study, {kind}")
+    rve.minimize(0.0, 1e-8, 10000, 100000)
+    rve.set_F(np.diag([1 + strain, 1.0, 1.0]))
+    rve.command([initial_velocity_command(2 * temperature, seed)]
+                + thermostat_commands("langevin", temperature, 0.1, seed + 1))
+    return rve
 
 
 def md_windows(kinds=("D", "P", "S"), windows=(100, 200, 500, 1000, 2000), production=None,
@@ -93,7 +77,6 @@ def md_windows(kinds=("D", "P", "S"), windows=(100, 200, 500, 1000, 2000), produ
     the same component), ``count`` (windows), ``reference`` (3, 3) GPa and its
     error bar ``reference_err``, ``us_per_step``.
     """
-    from rvelab.sampling import sample_load_step
     from rvelab.statistics import block_average
     from rvelab.validate.materials import EV_A3_GPA
 
@@ -104,15 +87,12 @@ def md_windows(kinds=("D", "P", "S"), windows=(100, 200, 500, 1000, 2000), produ
     iu = np.triu_indices(3)
     out = {}
     for kind in kinds:
-        lmp = md_instance(kind, work)
-        try:
-            lmp.command(f"run {equilibration} post no")
+        with md_instance(kind, work) as rve:
+            rve.run(equilibration)
             t0 = time.perf_counter()
-            prod = sample_load_step(lmp, "C", 0, production, 1, series=True)
+            prod = rve.sample(0, production, 1, series=True)
             t_prod = time.perf_counter() - t0
-            ref = sample_load_step(lmp, "C", 0, 10 * longest, 1)
-        finally:
-            lmp.close()
+            ref = rve.sample(0, 10 * longest, 1)
         series = prod["series"]["sigma"][:, 0] * EV_A3_GPA  # (M, 3, 3)
         sigma_ref = ref["sigma"][0] * EV_A3_GPA
         rms, predicted, count = [], [], []
@@ -271,24 +251,11 @@ def relaxation_tolerances(kinds=("P",), dampings=tuple(DAMPINGS), tolerances=(1e
     return out
 
 
-_LIMIT = re.compile(r"(\S+) mode omega\*dt = \S+ >= 2 \((eps_[fc]) = \S+\): the largest stable eps_[fc] is "
-                    r"(\S+) for this dt, the largest stable dt (\S+) for this eps_[fc]")
-
-
-def guard_limits(lmp, probe_dt):
-    """Modes the stability guard refuses at ``probe_dt``: [(mode, eps name, largest eps, largest dt)].
-
-    The instance's time step is restored afterwards.
-    """
-    dt = lmp.extract_global("dt")
-    lmp.command(f"timestep {float(probe_dt)!r}")
-    try:
-        lmp.command("run 0 post no")
-        limits = []
-    except Exception as exc:  # the guard's refusal names every unstable mode
-        limits = [(m, e, float(a), float(b)) for m, e, a, b in _LIMIT.findall(str(exc))]
-    lmp.command(f"timestep {dt!r}")
-    return limits
+def largest_stable(rve, timestep=None):
+    """The stability guard's limits of the translational penalty eps_f of ``rve`` (a LammpsRVE):
+    (largest stable eps_f at ``timestep``, largest stable time step for the current eps_f)."""
+    modes = [m for m in rve.stability_limits(timestep) if not m.rotational]
+    return min(m.largest_eps for m in modes), min(m.largest_timestep for m in modes)
 
 
 class PenaltyRVE:
@@ -301,60 +268,43 @@ class PenaltyRVE:
     """
 
     def __init__(self, kind, workdir, n=4, eps=None, timestep=0.002, alpha=20.0):
-        import rvelab
         from rvelab.build import fcc_cube
-        from rvelab.engine import commands
+        from rvelab.lammps_rve import LammpsRVE
         from rvelab.validate.materials import CU_MISHIN
 
-        work = Path(workdir)
-        if not (work / f"cu{n}" / "rve.data").exists():
-            fcc_cube(n, CU_MISHIN.a0, mass=CU_MISHIN.mass).write(work / f"cu{n}")
-        self.kind, self.lmp = kind, rvelab.lammps_instance()
-        pen = f" penalty {float(eps)!r}" if eps is not None else ""
-        commands(self.lmp, f"""
-            units metal
-            atom_style atomic
-            atom_modify map array
-            boundary s s s
-            read_data {work / f'cu{n}' / 'rve.data'}
-            {CU_MISHIN.pair_commands()}
-            neighbor 1.0 bin
-            neigh_modify every 1 delay 0 check yes
-            timestep {float(timestep)!r}
-            fix C all {STYLES[kind]} frame {work / f'cu{n}' / 'rve.frame'}{pen}
-            fix_modify C energy yes
-            thermo_style custom step pe fnorm
-            fix R all rve/relax alpha {float(alpha)!r}
-        """, where=f"penalty study {kind}")
+        work = Path(workdir) / f"cu{n}"
+        if not (work / "rve.data").exists():
+            fcc_cube(n, CU_MISHIN.a0, mass=CU_MISHIN.mass).write(work)
+        self.kind = kind
+        self.rve = LammpsRVE(kind, work / "rve.frame", data=work / "rve.data", units="metal",
+                             interactions=CU_MISHIN.pair_commands().splitlines(), timestep=timestep,
+                             neighbor=1.0, penalty=[] if eps is None else [eps], where=f"penalty study {kind}")
+        self.rve.command(["thermo_style custom step pe fnorm", f"fix R all rve/relax alpha {float(alpha)!r}"])
+        self.lmp = self.rve.lmp
 
     def relax(self, F, ftol=1e-6, chunk=100, max_steps=400000, minimize=False):
         """Set F, relax; returns (sigma (3, 3) eV/Å^3, residual, steps, seconds, converged)."""
-        from rvelab.engine import commands
-        from rvelab.outputs import rve_outputs
-
-        commands(self.lmp, "fix_modify C F " + " ".join(repr(float(v)) for v in np.ravel(F)),
-                 where=f"penalty study {self.kind}")
-        t0, s0 = time.perf_counter(), self.lmp.extract_global("ntimestep")
+        rve = self.rve
+        rve.set_F(np.reshape(F, (3, 3)))
+        t0, s0 = time.perf_counter(), rve.step
         if minimize:
-            commands(self.lmp, ["unfix R", "min_style cg", f"minimize 0 {ftol!r} 100000 1000000",
-                                "fix R all rve/relax alpha 20.0"], where=f"penalty study {self.kind} reference")
+            rve.command(["unfix R", "min_style cg", f"minimize 0 {ftol!r} 100000 1000000",
+                         "fix R all rve/relax alpha 20.0"], where=f"penalty study {self.kind} reference")
             ok = float(self.lmp.get_thermo("fnorm")) <= ftol
         else:
             ok, steps = False, 0
             while steps < max_steps:
-                self.lmp.command(f"run {chunk} post no")
+                rve.run(chunk)
                 steps += chunk
                 if float(self.lmp.get_thermo("fnorm")) <= ftol:
                     ok = True
                     break
-        o = rve_outputs(self.lmp, "C")
-        return (o.sigma.copy(), o.residual, int(self.lmp.extract_global("ntimestep") - s0),
-                time.perf_counter() - t0, ok)
+        o = rve.output(0)
+        return (o.sigma.copy(), o.residual, int(rve.step - s0), time.perf_counter() - t0, ok)
 
     def close(self):
-        if self.lmp is not None:
-            self.lmp.close()
-            self.lmp = None
+        self.rve.close()
+        self.lmp = None
 
 
 #: the load of the penalty study: 1 % uniaxial stretch, and its stress change from F = I is compared
@@ -365,7 +315,7 @@ def _relax_pair(kind, work, n, eps, dt, ftol, timestep):
     """Relax at F = I and at PENALTY_F with penalty eps and time step dt; returns the two results."""
     rve = PenaltyRVE(kind, work, n, eps=eps, timestep=timestep)
     try:
-        rve.lmp.command(f"timestep {float(dt)!r}")
+        rve.rve.command(f"timestep {float(dt)!r}")
         return rve.relax(np.eye(3), ftol), rve.relax(PENALTY_F, ftol)
     finally:
         rve.close()
@@ -396,7 +346,7 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
     for kind in kinds:
         probe = PenaltyRVE(kind, work, n, eps=1e12, timestep=timestep)
         try:
-            eps0 = min(a for _, e, a, _ in guard_limits(probe.lmp, timestep) if e == "eps_f") / 16.0
+            eps0 = largest_stable(probe.rve, timestep)[0] / 16.0
         finally:
             probe.close()
         ref = PenaltyRVE(kind, work, n, eps=reference_factor * eps0, timestep=timestep)
@@ -417,7 +367,7 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
             eps = f * eps0
             probe = PenaltyRVE(kind, work, n, eps=eps, timestep=timestep)
             try:
-                dt_max = min(b for _, e, _, b in guard_limits(probe.lmp, 1.0) if e == "eps_f")
+                dt_max = largest_stable(probe.rve)[1]
             finally:
                 probe.close()
             dt = min(float(timestep), dt_max / 4.0)

@@ -34,6 +34,7 @@ import time
 
 import numpy as np
 
+from rvelab.extras import require
 from rvelab.validate.crystal_rve import CrystalRVE
 from rvelab.validate.materials import AL_MORSE_NN, EV_A3_GPA
 from rvelab.validate.references import cauchy_born_stress
@@ -51,7 +52,7 @@ def bond_count_factor(n):
 
 def _cluster_virial(positions, calculator):
     """Virial sum r (x) f (eV) of ``positions`` as an isolated cluster under an ASE calculator."""
-    from ase import Atoms
+    Atoms = require("ase", "validation against ASE", "ase").Atoms
 
     x = np.asarray(positions, dtype=float)
     if len(x) < 2:

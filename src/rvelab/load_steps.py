@@ -1,0 +1,155 @@
+"""What happens in one load step of a scene, after F̄ is set: relax, minimise or sample, then record.
+
+:func:`load_step` gives the step of a scene's kind as ``step(k) -> (record,
+history)``: ``record`` maps the result file's dataset names to this step's
+values (stresses in the unit style's pressure unit), ``history`` is the
+relaxation history (granular) or None.
+
+* granular: quasi-static relaxation (:class:`rvelab.relax.QuasiStatic`), the
+  contact fabric and rose, coordination, frame particles without contacts;
+* atomistic at 0 K (``[static]``): energy minimisation;
+* atomistic MD (``[md]``): thermostat, then time-averaged stresses with error
+  bars (:func:`rvelab.sampling.sample_load_step`).
+"""
+
+import warnings
+
+import numpy as np
+
+from rvelab.errors import ContactLossWarning, RVEError
+
+#: bins of the contact-normal rose over [0, pi)
+ROSE_BINS = 18
+
+
+def load_plane(scene):
+    """The plane of the rose diagram: the axes of the driven shear (1-2 by default)."""
+    i, j = (c - 1 for c in scene["load"]["shear_component"])
+    if scene["load"]["path"] == "triaxial_shear":
+        i, j = 0, 2
+    return i, j
+
+
+def contact_fabric(lmp, plane):
+    """Fabric tensor sum n (x) n / N_c of the contact normals, and their orientation
+    histogram in ``plane`` (ROSE_BINS bins over [0, pi): a contact has no sign).
+    Contacts are the pairs closer than the sum of their radii, on this rank."""
+    from lammps import LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+    n = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)
+    if not n:
+        return np.zeros((3, 3)), np.zeros(ROSE_BINS)
+    d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 3)
+    nrm = d / np.linalg.norm(d, axis=1, keepdims=True)
+    fabric = nrm.T @ nrm / len(nrm)
+    i, j = plane
+    angle = np.mod(np.arctan2(nrm[:, j], nrm[:, i]), np.pi)
+    rose, _ = np.histogram(angle, bins=ROSE_BINS, range=(0.0, np.pi))
+    return fabric, rose.astype(float)
+
+
+def check_finite(record, where):
+    """A non-finite stress stops the run with the step named (never a silent NaN in the file)."""
+    bad = [name for name in ("sigma", "P") if name in record and not np.all(np.isfinite(record[name]))]
+    if bad:
+        extra = ""
+        if "frame_without_contacts" in record:
+            extra = (f"; {int(record['frame_without_contacts'])} frame particles have no contact "
+                     f"({int(record['frame_lost_contacts'])} lost theirs in this run)")
+        raise RVEError(f"{where}: the homogenized stress ({', '.join(bad)}) is not finite{extra}")
+
+
+def contact_loss_message(scene_name, c, k, without, lost, particles):
+    """The warning text for frame particles that lost all contacts in load step ``k``."""
+    return (f"scene {scene_name}, constraint {c}, load step {k}: {lost} of {particles} frame particles "
+            f"lost all contacts ({without} without any contact now); a frame particle without contacts "
+            f"transmits no load between the packing and the constraint")
+
+
+def _stress_record(rve):
+    o = rve.output(0).in_pressure_units(rve.nktv2p)
+    return {"sigma": o.sigma, "P": o.P, "volume": o.volume, "residual": o.residual,
+            "penalty_energy": o.energy}
+
+
+def load_step(scene, rve, c, frame=None, contact_history=None):
+    """The relax-or-sample of one load step of ``scene`` on ``rve`` (a :class:`LammpsRVE`).
+
+    ``frame`` (the frame file; granular) is used to count frame particles without
+    contacts after each step; ``contact_history`` holds their contacts at the
+    steps recorded before a resume.
+    """
+    if scene.kind == "granular":
+        return _granular_step(scene, rve, c, frame, contact_history)
+    if scene.has("static"):
+        return _static_step(scene, rve)
+    return _md_step(scene, rve)
+
+
+def _granular_step(scene, rve, c, frame, contact_history):
+    from rvelab.relax import QuasiStatic
+
+    relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], rve.where)
+    plane = load_plane(scene)
+    contacts = None
+    if frame:
+        from rvelab.contacts import FrameContacts
+        from rvelab.frame import Frame
+
+        contacts = FrameContacts(Frame.read(frame), c, history=contact_history)
+    lmp = rve.lmp
+
+    def granular_step(k):
+        r = rve.relax(relax)
+        record = _stress_record(rve)
+        fabric, rose = contact_fabric(lmp, plane)
+        record.update(kinetic_energy=r.kinetic_energy, kinetic_energy_max=r.kinetic_energy_max,
+                      converged=float(r.converged), potential_energy=rve.get_property("potential_energy"),
+                      coordination=lmp.extract_compute("rvelab_z", 0, 0), fabric=fabric, rose=rose,
+                      relax_steps=r.steps)
+        if contacts is not None:
+            per_atom = contacts.counts(lmp)
+            without, lost = contacts.update(per_atom)
+            record.update(frame_contacts=per_atom, frame_without_contacts=without, frame_lost_contacts=lost)
+            if lost:
+                warnings.warn(contact_loss_message(scene.name, c, k, without, lost, contacts.particles),
+                              ContactLossWarning, stacklevel=2)
+        return record, np.array(r.history, dtype=float).reshape(-1, 2)
+
+    rve.use(relax)  # its fixes exist before the first step, as in the restart files
+    return granular_step
+
+
+def _static_step(scene, rve):
+    st = scene["static"]
+
+    def static_step(k):
+        steps = rve.minimize(st["etol"], st["ftol"], st["max_iterations"], 10 * st["max_iterations"])
+        record = _stress_record(rve)
+        record.update(kinetic_energy=0.0, potential_energy=rve.get_property("potential_energy"),
+                      relax_steps=steps)
+        return record, None
+
+    return static_step
+
+
+def _md_step(scene, rve):
+    from rvelab.sampling import initial_velocity_command, thermostat_commands
+
+    md, seed = scene["md"], scene["scene"]["seed"]
+    lines = thermostat_commands(md["thermostat"], md["temperature"], md["damp"], seed)
+    if rve.step == 0:
+        lines = [initial_velocity_command(md["temperature"], seed)] + lines
+    rve.command(lines)
+    if rve.step == 0 and md["equilibration"]:
+        rve.command(f"run {md['equilibration']} post no", where=f"{rve.where}, equilibration")
+    p = rve.nktv2p
+
+    def md_step(k):
+        s = rve.sample(md["relax_steps"], md["average_steps"], md["sample_every"])
+        return {"sigma": s["sigma"][0] * p, "sigma_err": s["sigma_err"][0] * p, "P": s["P"][0] * p,
+                "volume": s["volume"][0], "kinetic_energy": s["kinetic_energy"],
+                "potential_energy": s["potential_energy"], "stationary": float(s["stationary"][0]),
+                "relax_steps": md["relax_steps"] + md["average_steps"]}, None
+
+    return md_step

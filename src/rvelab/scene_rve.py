@@ -1,0 +1,119 @@
+"""A scene's RVE: built (or read) once, then one :class:`~rvelab.lammps_rve.LammpsRVE` per constraint.
+
+* :func:`build_rve` makes the RVE a scene's ``[build]`` asks for;
+* :func:`prepare_rve` writes it into the run's work folder once (a resumed
+  run reuses it) or names the data and frame files the scene gives;
+* :func:`scene_rve` sets up the LAMMPS instance of one constraint with the
+  scene's interactions, time step and outputs, new or from the restart file
+  of the last completed load step.
+"""
+
+import json
+
+from rvelab.errors import SetupError
+from rvelab.lammps_rve import LammpsRVE
+
+#: the constraint fix's ID in a scene's instance
+FIX = "C"
+
+
+def build_rve(scene):
+    """The :class:`rvelab.builders.rve.RVE` of ``scene``'s ``[build]`` section (a setup, a builder)."""
+    from rvelab import build
+
+    b, seed = scene["build"], scene["scene"]["seed"]
+    if b["setup"]:
+        if b["setup"] in build.GRANULAR:
+            return build.granular_setup(b["setup"], seed=seed)
+        if b["setup"] in build.CRYSTAL:
+            kw = {"mass": b["mass"]}
+            if b["lattice_constant"]:
+                kw["a"] = b["lattice_constant"]
+            return build.crystal_setup(b["setup"], **kw)
+        raise SetupError(f"scene {scene.path}: [build] setup {b['setup']!r} is not a thesis setup; "
+                         f"allowed: {', '.join(list(build.GRANULAR) + list(build.CRYSTAL))}")
+    if b["builder"] == "granular":
+        if len(b["radii"]) != 2:
+            raise SetupError(f"scene {scene.path}: [build] radii must be [r_min, r_max], got {b['radii']}")
+        packing = build.periodic_packing(b["particles"], tuple(b["radii"]), b["packing_fraction"],
+                                         dimension=b["dimension"], seed=seed)
+        return build.granular_rve(packing, shape=b["shape"], density=b["density"])
+    if b["builder"] == "fcc_cube":
+        return build.fcc_cube(b["cells"], b["lattice_constant"], mass=b["mass"])
+    raise SetupError(f"scene {scene.path}: [build] builder must be granular or fcc_cube, got {b['builder']!r}")
+
+
+def prepare_rve(scene, work, resume):
+    """Data file, frame file and dimension of the scene's RVE (built once into ``work``, reused on resume)."""
+    from rvelab.frame import Frame
+
+    b = scene["build"]
+    if b["data"]:
+        data, frame = scene.resolve(b["data"]), scene.resolve(b["frame"])
+        for f in (data, frame):
+            if not f.is_file():
+                raise SetupError(f"scene {scene.path}: [build] file {f} not found")
+        return data, frame, Frame.read(frame).dimension
+    data, frame, summary = work / "rve.data", work / "rve.frame", work / "summary.json"
+    if resume and data.exists() and frame.exists() and summary.exists():
+        return data, frame, json.loads(summary.read_text())["dimension"]
+    rve = build_rve(scene)
+    rve.write(work)
+    return data, frame, rve.dimension
+
+
+def restart_file(work, c, k):
+    """The restart file of constraint ``c`` after load step ``k``."""
+    return work / f"{c}-{k}.restart"
+
+
+def scene_rve(scene, c, data, frame, work, done=0):
+    """The :class:`LammpsRVE` of constraint ``c`` (fix ID :data:`FIX`), with the scene's outputs.
+
+    ``done`` > 0 continues from the restart file of load step ``done - 1``.
+    An atomistic RVE is first relaxed free, and that cluster (with its frame
+    re-referenced into ``work/reference-<c>.frame``) is the configuration F = 1.
+    A granular RVE also gets the computes of its contact records and, if the
+    scene asks, a trajectory dump.
+    """
+    from rvelab.models import contact_commands, potential_commands
+
+    sc, cons = scene["scene"], scene["constraints"]
+    granular = scene.kind == "granular"
+    reference = work / f"reference-{c}.frame"
+    options = []
+    if c == "D" and granular:
+        options.append(f"rotate {cons['rotate_D']}")
+    if cons["inertia"]:
+        options.append("inertia yes")
+    if granular:
+        interactions = lambda lmp: contact_commands(scene["contact"], scene.path, _mean_radius(lmp))  # noqa: E731
+    else:
+        interactions = potential_commands(scene["potential"], scene.path)
+    relax_free = None
+    if not granular and not done:
+        relax_free = float(scene["static"]["ftol"] if scene.has("static") else 1e-8)
+    rve = LammpsRVE(c, reference if (done and not granular) else frame,
+                    data=None if done else data, restart=restart_file(work, c, done - 1) if done else None,
+                    units=sc["units"], granular=granular, interactions=interactions, timestep=sc["timestep"],
+                    penalty=cons[f"penalty_{c}"], fix_options=" ".join(options), relax_free=relax_free,
+                    reference_frame=reference, fix_id=FIX, where=f"scene {scene.name}, {c}")
+    tail = []
+    if granular:
+        tail += ["compute rvelab_contacts all contact/atom",
+                 "compute rvelab_z all reduce ave c_rvelab_contacts",
+                 "compute rvelab_pairs all pair/local dx dy dz cutoff radius"]
+    every = scene["output"]["dump_every"] if scene.has("output") else 0
+    if every:
+        cols = "id type radius x y z vx vy vz" if granular else "id type x y z vx vy vz"
+        tail += [f"dump rvelab_dump all custom {every} {work / f'{c}.lammpstrj'} {cols}",
+                 "dump_modify rvelab_dump append yes"]
+    rve.command(tail)
+    return rve
+
+
+def _mean_radius(lmp):
+    import numpy as np
+
+    n = lmp.get_natoms()
+    return float(np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1), shape=(n,)).mean())
