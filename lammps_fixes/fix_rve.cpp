@@ -32,6 +32,22 @@ using namespace RVEMath;
 static const char *const FNAME[9] = {"F11", "F12", "F13", "F21", "F22",
                                      "F23", "F31", "F32", "F33"};
 
+// Domain::small, the margin a shrink-wrapped boundary keeps beyond the atoms, is
+// SMALL times the box length when the box was made (read_data, or read_restart
+// from the box of the file). A restarted instance would otherwise get it from
+// the box at the restart, not from the one the run started with: its boxes, and
+// with them the neighbour and sort bins, would then differ in the last bits, and
+// so would the order of the pair force sums. It is protected; a derived class
+// may name it, and the pointer to member reaches it.
+namespace {
+struct ShrinkMargin : public Domain {
+  static double (Domain::*member())[3] { return &ShrinkMargin::small; }
+};
+}    // namespace
+
+// the global restart list starts with this marker (older files start with nrve >= 1)
+static constexpr double RESTART_FORMAT_2 = -2.0;
+
 /* ---------------------------------------------------------------------- */
 
 FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
@@ -111,6 +127,12 @@ void FixRVE::construct(int narg, char **arg)
         error->all(FLERR, "Fix {} ({}): stability must be error or warn, got '{}'", id, style, v);
       guard_warn = (v == "warn");
       iarg += 2;
+    } else if (key == "frame_tol") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " frame_tol", error);
+      frame_tol = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(frame_tol > 0.0))
+        error->all(FLERR, "Fix {} ({}): frame_tol must be > 0, got {}", id, style, arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "centroid" && centroid_flag >= 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " centroid", error);
       centroid_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -119,8 +141,8 @@ void FixRVE::construct(int narg, char **arg)
       const int used = parse_keyword(iarg, narg, arg);
       if (used == 0)
         error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, min_det, "
-                   "remap, inertia, stability{}{}", id, style, key, centroid_flag >= 0 ? ", centroid" : "",
-                   extra_keywords());
+                   "remap, inertia, stability, frame_tol{}{}", id, style, key,
+                   centroid_flag >= 0 ? ", centroid" : "", extra_keywords());
       iarg += used;
     }
   }
@@ -180,6 +202,7 @@ void FixRVE::construct(int narg, char **arg)
   FixRVE::grow_arrays(atom->nmax);
   assign_atoms();
   check_frame_atoms();
+  check_frame_at_creation();
   // last: once registered, a callback must not outlive a constructor that throws
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
@@ -373,6 +396,65 @@ void FixRVE::check_frame_atoms()
   }
 }
 
+/* ----------------------------------------------------------------------
+   the reference positions are the current ones unless a restart file read
+   before this fix still holds per-atom fix data (maybe this fix's, restored
+   once the constructor returns): then the check waits for the first init()
+------------------------------------------------------------------------- */
+
+void FixRVE::check_frame_at_creation()
+{
+  check_frame_needs();
+  if (frame.facets.empty() || modify->nfix_restart_peratom > 0) return;
+  std::vector<double> buf(3 * nframe, 0.0), X(3 * nframe);
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
+    double *b = &buf[3 * ((int) state[i][FRAME] - 1)];
+    for (int c = 0; c < 3; c++) b[c] = state[i][SX + c];
+  }
+  MPI_Allreduce(buf.data(), X.data(), 3 * nframe, MPI_DOUBLE, MPI_SUM, world);
+  check_frame_geometry(X);
+}
+
+// the links (P) or the closed surface and its area vectors (S) of every RVE
+void FixRVE::check_frame_needs()
+{
+  std::vector<int> nlinks(nrve, 0), nfacets(nrve, 0);
+  for (const auto &l : frame.links) nlinks[frame.atoms[frame.index.at(l.minus)].rve]++;
+  for (const auto &f : frame.facets) nfacets[f.rve]++;
+  for (int k = 0; k < nrve; k++) {
+    const int line = frame.rves[k].line;
+    if ((frame_needs & NEED_LINKS) && !nlinks[k])
+      error->all(FLERR, "Fix {} ({}): frame file {} line {}: RVE {} has no links; the periodic "
+                 "constraint needs 'tag_minus tag_plus' pairs in a Links section", id, style,
+                 frame.file, line, k + 1);
+    if ((frame_needs & NEED_SURFACE) && !nfacets[k])
+      error->all(FLERR, "Fix {} ({}): frame file {} line {}: RVE {} has no facets; the traction "
+                 "constraint needs a closed frame surface for every RVE: a Facets section of {} "
+                 "through its frame atoms, counter-clockwise seen from outside, enclosing its |V| "
+                 "(the current volume is the one the surface encloses), and the area vectors of "
+                 "those facets ('tag rve Ax Ay Az' frame atom lines); rvelab.builders.surface "
+                 "computes both", id, style, frame.file, line, k + 1,
+                 dim == 3 ? "triangles 'rve tag tag tag'" : "segments 'rve tag tag'");
+  }
+  if ((frame_needs & NEED_SURFACE) && !frame.has_area)
+    error->all(FLERR, "Fix {} ({}): frame file {} line {}: the frame atoms have no area vectors; "
+               "the traction constraint needs 'tag rve Ax Ay Az' frame atom lines (the area vectors "
+               "of its facets, rvelab.builders.surface.area_vectors)", id, style, frame.file,
+               frame.atoms.front().line);
+}
+
+// X: reference positions of the frame atoms, M x 3, the same on every rank
+void FixRVE::check_frame_geometry(const std::vector<double> &X)
+{
+  try {
+    frame.check_geometry(X, frame_tol);
+  } catch (RVEFrame::FrameError &e) {
+    error->all(FLERR, "Fix {} ({}): {}", id, style, e.what());
+  }
+  frame_checked = 1;
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixRVE::init()
@@ -398,6 +480,7 @@ void FixRVE::init()
                "(atom_style sphere); use 'rotate free' otherwise", id, style);
 
   gather_reference();
+  if (!frame_checked) check_frame_geometry(Xframe);
   std::vector<Mode> modes;
   penalty_modes(modes);
   choose_penalties(modes);
@@ -983,7 +1066,9 @@ void FixRVE::tally_max(int k, int which, double v)
 
 void FixRVE::write_restart(FILE *fp)
 {
-  std::vector<double> list = {(double) nrve, eps_f, eps_c, (double) eps_f_auto, (double) eps_c_auto};
+  const double *small = domain->*ShrinkMargin::member();
+  std::vector<double> list = {RESTART_FORMAT_2, small[0], small[1], small[2],
+                              (double) nrve, eps_f, eps_c, (double) eps_f_auto, (double) eps_c_auto};
   list.insert(list.end(), fprev.begin(), fprev.end());
   for (int k = 0; k < nrve; k++) {
     list.push_back(fspec[k].constant() ? 1.0 : 0.0);
@@ -999,6 +1084,12 @@ void FixRVE::write_restart(FILE *fp)
 void FixRVE::restart(char *buf)
 {
   const auto *list = (const double *) buf;
+  if (list[0] == RESTART_FORMAT_2) {
+    // the shrink-wrap margin of the run that wrote the file (see ShrinkMargin)
+    double *small = domain->*ShrinkMargin::member();
+    for (int c = 0; c < 3; c++) small[c] = list[1 + c];
+    list += 4;
+  }
   const int n = (int) list[0];
   if (n != nrve)
     error->all(FLERR, "Fix {} ({}): restart file holds {} RVEs, frame file {} has {}", id, style, n,

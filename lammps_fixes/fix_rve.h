@@ -152,6 +152,11 @@ class FixRVE : public Fix {
     int rotational;
   };
 
+  // what the derived constraint needs from the frame file, set before construct(),
+  // which refuses a frame without it before the per-atom callbacks are registered
+  enum { NEED_LINKS = 1, NEED_SURFACE = 2 };    // links; facets and area vectors
+  int frame_needs = 0;
+
   // --- hooks for the derived constraints ---
   // parse the arguments and set up per-atom state; called by the derived constructor
   // (not by this one, so that the virtual parse_keyword() reaches the derived class),
@@ -257,6 +262,14 @@ class FixRVE : public Fix {
   void compute_constraint();
   void reduce_outputs();
   void read_frame(const std::string &file);
+  // the frame's facets, volumes and area vectors against the reference positions
+  // (RVEFrame::Frame::check_geometry), once: at creation, or at the first init()
+  // when a restart file may still replace the reference positions
+  void check_frame_at_creation();
+  void check_frame_needs();
+  void check_frame_geometry(const std::vector<double> &X);
+  double frame_tol = RVEFrame::DEFAULT_TOL;    // relative tolerance of the checks (keyword frame_tol)
+  int frame_checked = 0;                       // 1 once check_frame_geometry() has run
   std::vector<double> fprev;    // F the atoms currently follow (identity at creation), nrve x 9
   int f_variable;               // 1 if an entry of some RVE's F is a variable
   int f_stale;                  // 1 if fbar must be re-evaluated from constant entries

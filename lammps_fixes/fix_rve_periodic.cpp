@@ -26,25 +26,20 @@ FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
     FixRVE(lmp, narg, arg), rotate(ROT_UNSET), link_version(-1)
 {
   centroid_flag = 1;
+  frame_needs = NEED_LINKS;    // construct() refuses a frame without links, before any callback exists
   construct(narg, arg);
   const bool spins = atom->omega_flag && atom->torque_flag;
   if (rotate == ROT_UNSET) rotate = spins ? ROT_PERIODIC : ROT_FREE;
   rotation_flag = (rotate == ROT_PERIODIC);
 
-  std::vector<int> linked(nframe, 0), nlinks(nrve, 0);
+  std::vector<int> linked(nframe, 0);
   for (const auto &l : frame.links) {
     const int m = frame.index.at(l.minus), p = frame.index.at(l.plus);
     link_minus.push_back(m);
     link_plus.push_back(p);
     link_rve.push_back(frame.atoms[m].rve);
     linked[m] = linked[p] = 1;
-    nlinks[frame.atoms[m].rve]++;
   }
-  for (int k = 0; k < nrve; k++)
-    if (nlinks[k] == 0)
-      error->all(FLERR, "Fix {} (rve/periodic): frame file {} gives no links for RVE {}; the "
-                 "periodic constraint needs 'tag_minus tag_plus' pairs in a Links section", id,
-                 frame.file, k + 1);
   int unlinked = 0;
   for (int q = 0; q < nframe; q++) unlinked += !linked[q];
   if (unlinked && comm->me == 0)

@@ -21,28 +21,14 @@ using namespace RVEMath;
 FixRVETraction::FixRVETraction(LAMMPS *lmp, int narg, char **arg) : FixRVE(lmp, narg, arg)
 {
   centroid_flag = 1;
+  frame_needs = NEED_SURFACE;    // construct() refuses a frame without facets or area vectors
   construct(narg, arg);
   rotation_flag = 0;    // uniform tractions carry no couples
 
-  std::vector<double> area_sum(nrve, 0.0);
-  std::vector<int> nfacet(nrve, 0);
-  for (const auto &a : frame.atoms)
-    area_sum[a.rve] += std::fabs(a.area[0]) + std::fabs(a.area[1]) + std::fabs(a.area[2]);
   for (const auto &f : frame.facets) {
     std::vector<int> v;
     for (int i = 0; i < f.nvert; i++) v.push_back(frame.index.at(f.vert[i]));
     facet_vertices.push_back(v);
-    nfacet[f.rve]++;
-  }
-  for (int k = 0; k < nrve; k++) {
-    if (area_sum[k] == 0.0)
-      error->all(FLERR, "Fix {} (rve/traction): frame file {} gives no area vectors for RVE {}; "
-                 "the traction constraint needs 'tag rve Ax Ay Az' frame atom lines", id,
-                 frame.file, k + 1);
-    if (nfacet[k] == 0)
-      error->all(FLERR, "Fix {} (rve/traction): frame file {} gives no facets for RVE {}; the "
-                 "current volume is the one enclosed by the frame surface (Facets section)", id,
-                 frame.file, k + 1);
   }
   frame_area.resize(3 * nframe);
   for (int q = 0; q < nframe; q++)

@@ -4,7 +4,11 @@
 
 #include "rve_frame.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <sstream>
@@ -52,7 +56,27 @@ class Parser {
     const double v = std::strtod(w.c_str(), &end);
     if (end == w.c_str() || *end != '\0' || errno == ERANGE)
       fail(l.number, std::string("expected a number for ") + what + ", got '" + w + "'");
+    // strtod reads nan and inf: a frame quantity must be finite
+    if (!std::isfinite(v))
+      fail(l.number, std::string("expected a finite number for ") + what + ", got '" + w + "'");
     return v;
+  }
+
+  // an atom tag: an integer in 1..MAXTAGINT, never wrapped into this build's tagint
+  tagint tag(const Line &l, size_t i, const char *what) const
+  {
+    const std::string &w = l.words[i];
+    char *end = nullptr;
+    errno = 0;
+    const long long v = std::strtoll(w.c_str(), &end, 10);
+    if (end == w.c_str() || *end != '\0')
+      fail(l.number, std::string("expected an integer for ") + what + ", got '" + w + "'");
+    if ((errno == ERANGE && v > 0) || v > (long long) MAXTAGINT)
+      fail(l.number, std::string(what) + " " + w + " is beyond the largest atom tag of this LAMMPS "
+                         "build, " + std::to_string((long long) MAXTAGINT) + " (" +
+                         std::to_string(8 * sizeof(tagint)) + "-bit tagint)");
+    if (v < 1) fail(l.number, std::string(what) + " must be >= 1, got " + w);
+    return (tagint) v;
   }
 
   long long integer(const Line &l, size_t i, const char *what) const
@@ -76,6 +100,11 @@ int Frame::rve_of_tag(tagint tag) const
   for (size_t k = 0; k < rves.size(); k++)
     if (tag >= rves[k].tag_lo && tag <= rves[k].tag_hi) return (int) k;
   return -1;
+}
+
+void Frame::fail(int line, const std::string &msg) const
+{
+  throw FrameError("frame file " + file + " line " + std::to_string(line) + ": " + msg);
 }
 
 Frame Frame::parse(const std::string &text, const std::string &file)
@@ -124,6 +153,9 @@ Frame Frame::parse(const std::string &text, const std::string &file)
     if (count.count(key)) p.fail(l.number, "header keyword '" + key + "' given twice");
     const long long n = p.integer(l, 0, key.c_str());
     if (n < 0) p.fail(l.number, "count for '" + key + "' must be >= 0, got " + l.words[0]);
+    if (n > INT_MAX)
+      p.fail(l.number, "count for '" + key + "' must be <= " + std::to_string(INT_MAX) + ", got " +
+                           l.words[0]);
     count[key] = n;
   }
   const int hdr_end = pos < lines.size() ? lines[pos].number : number;
@@ -180,11 +212,12 @@ Frame Frame::parse(const std::string &text, const std::string &file)
     if (rve_line[id - 1]) p.fail(l.number, "RVE id " + l.words[0] + " given twice");
     rve_line[id - 1] = l.number;
     RVE &r = fr.rves[id - 1];
+    r.line = l.number;
     r.volume = p.number(l, 1, "volume");
     if (!(r.volume > 0.0)) p.fail(l.number, "RVE volume must be > 0, got " + l.words[1]);
     for (int d = 0; d < 3; d++) r.origin[d] = p.number(l, 2 + d, "origin");
-    r.tag_lo = (tagint) p.integer(l, 5, "tag_lo");
-    r.tag_hi = (tagint) p.integer(l, 6, "tag_hi");
+    r.tag_lo = p.tag(l, 5, "tag_lo");
+    r.tag_hi = p.tag(l, 6, "tag_hi");
     if (r.tag_lo < 1 || r.tag_hi < r.tag_lo)
       p.fail(l.number, "RVE tag range must satisfy 1 <= tag_lo <= tag_hi, got " + l.words[5] +
                            " " + l.words[6]);
@@ -197,13 +230,23 @@ Frame Frame::parse(const std::string &text, const std::string &file)
         p.fail(rve_line[b], "tag range of RVE " + std::to_string(b + 1) + " overlaps RVE " +
                                 std::to_string(a + 1));
 
-  // Frame Atoms: tag rve [Ax Ay Az]
+  // Frame Atoms: tag rve [Ax Ay Az], all with area vectors or none
+  int area_line = 0;
   for (const Line &l : body["Frame Atoms"]) {
     if (l.words.size() != 2 && l.words.size() != 5)
       p.fail(l.number, "frame atom entry needs 'tag rve' or 'tag rve Ax Ay Az', got " +
                            std::to_string(l.words.size()) + " values");
+    if (!area_line) {
+      area_line = l.number;
+      fr.has_area = l.words.size() == 5;
+    } else if (fr.has_area != (l.words.size() == 5)) {
+      p.fail(l.number, std::string("frame atom entry ") + (fr.has_area ? "gives no" : "gives an") +
+                           " area vector, the one at line " + std::to_string(area_line) +
+                           (fr.has_area ? " does" : " does not") +
+                           ": all Frame Atoms lines give 'tag rve Ax Ay Az' or all 'tag rve'");
+    }
     Atom a{};
-    a.tag = (tagint) p.integer(l, 0, "tag");
+    a.tag = p.tag(l, 0, "tag");
     const long long k = p.integer(l, 1, "RVE id");
     if (k < 1 || k > nrve)
       p.fail(l.number, "RVE id must be in 1.." + std::to_string(nrve) + ", got " + l.words[1]);
@@ -227,7 +270,7 @@ Frame Frame::parse(const std::string &text, const std::string &file)
 
   // the tags of links and facets must be frame atoms of one RVE
   auto frame_atom = [&](const Line &l, size_t i) -> const Atom & {
-    const tagint t = (tagint) p.integer(l, i, "tag");
+    const tagint t = p.tag(l, i, "tag");
     auto it = fr.index.find(t);
     if (it == fr.index.end())
       p.fail(l.number, "tag " + l.words[i] + " is not a frame atom (not listed in Frame Atoms)");
@@ -266,8 +309,293 @@ Frame Frame::parse(const std::string &text, const std::string &file)
         p.fail(l.number, "facet vertex " + l.words[i + 1] + " belongs to RVE " +
                              std::to_string(a.rve + 1) + ", not " + l.words[0]);
       f.vert[i] = a.tag;
+      f.index[i] = (int) (&a - fr.atoms.data());
+      for (size_t j = 0; j < i; j++)
+        if (f.vert[j] == a.tag)
+          p.fail(l.number, "facet repeats vertex tag " + l.words[i + 1] +
+                               ": a degenerate facet (a " +
+                               (nv == 3 ? "triangle needs 3" : "segment needs 2") +
+                               " different frame atoms)");
     }
     fr.facets.push_back(f);
   }
+  fr.check_surface();
   return fr;
+}
+
+/* ----------------------------------------------------------------------
+   the facets close: in 3D every directed edge a->b once and its reverse
+   b->a once (so every edge is shared by exactly two triangles traversed in
+   opposite directions, which orients them consistently); in 2D every vertex
+   starts one segment and ends one. O(F log F), facets in file order so the
+   first offending line is named
+------------------------------------------------------------------------- */
+
+namespace {
+struct Edge {
+  int a, b;     // directed edge a -> b between frame atoms (indices in Frame::atoms)
+  int facet;    // index in Frame::facets
+  bool operator<(const Edge &o) const { return a < o.a || (a == o.a && b < o.b); }
+};
+}    // namespace
+
+void Frame::check_surface() const
+{
+  if (facets.empty()) return;
+  const auto tags = [&](const Facet &f) {
+    std::string s;
+    for (int i = 0; i < f.nvert; i++) s += (i ? " " : "") + std::to_string(f.vert[i]);
+    return s;
+  };
+  const std::string rule = dimension == 3
+      ? "every edge must be shared by exactly two facets, traversed in opposite directions "
+        "(triangles counter-clockwise seen from outside)"
+      : "every frame atom of the polygon must start exactly one segment and end exactly one "
+        "(segments counter-clockwise seen from outside)";
+
+  if (dimension == 2) {
+    const int m = (int) atoms.size();
+    // counts and the lines of the first two segments starting and ending at each atom
+    std::vector<int> nstart(m, 0), nend(m, 0), start_line(2 * m, 0), end_line(2 * m, 0);
+    for (const Facet &f : facets) {
+      const int a = f.index[0], b = f.index[1];
+      if (nstart[a] < 2) start_line[2 * a + nstart[a]] = f.line;
+      if (nend[b] < 2) end_line[2 * b + nend[b]] = f.line;
+      nstart[a]++, nend[b]++;
+    }
+    const auto other = [](const std::vector<int> &lines, int q, int line) {
+      return std::to_string(lines[2 * q] == line ? lines[2 * q + 1] : lines[2 * q]);
+    };
+    // a reversed segment b->a of a loop leaves b starting two and a ending two
+    for (const Facet &f : facets) {
+      const int a = f.index[0], b = f.index[1];
+      if (nstart[a] > 1 && nend[b] > 1)
+        fail(f.line, "segment " + tags(f) + " of RVE " + std::to_string(f.rve + 1) +
+                         " runs the wrong way round: tag " + std::to_string(f.vert[0]) +
+                         " also starts the segment at line " + other(start_line, a, f.line) +
+                         " and tag " + std::to_string(f.vert[1]) + " also ends the one at line " +
+                         other(end_line, b, f.line) + "; " + rule);
+    }
+    for (const Facet &f : facets) {
+      const int a = f.index[0], b = f.index[1];
+      const std::string k = std::to_string(f.rve + 1);
+      if (nstart[a] > 1 || nend[b] > 1) {
+        const bool s = nstart[a] > 1;
+        fail(f.line, "tag " + std::to_string(f.vert[s ? 0 : 1]) + (s ? " starts " : " ends ") +
+                         std::to_string(s ? nstart[a] : nend[b]) + " segments of RVE " + k +
+                         " (also the one at line " +
+                         (s ? other(start_line, a, f.line) : other(end_line, b, f.line)) +
+                         "): the polygon branches or is not consistently oriented; " + rule);
+      }
+      if (!nend[a] || !nstart[b]) {
+        const bool s = !nend[a];
+        int open = 0;
+        for (int q = 0; q < m; q++) open += (nstart[q] != nend[q]);
+        fail(f.line, "the frame polygon of RVE " + k + " is not closed: no segment " +
+                         (s ? "ends at tag " + std::to_string(f.vert[0])
+                            : "starts at tag " + std::to_string(f.vert[1])) +
+                         " of segment " + tags(f) + " (" + std::to_string(open) +
+                         " open ends in all); " + rule);
+      }
+    }
+    return;
+  }
+
+  // directed edges a -> b by start atom (CSR), each list sorted by end atom
+  const int m = (int) atoms.size();
+  std::vector<int> first(m + 1, 0);
+  for (const Facet &f : facets)
+    for (int i = 0; i < 3; i++) first[f.index[i] + 1]++;
+  for (int q = 0; q < m; q++) first[q + 1] += first[q];
+  std::vector<Edge> out(3 * facets.size());    // a, b as frame atom indices
+  std::vector<int> fill(first.begin(), first.end() - 1);
+  for (size_t j = 0; j < facets.size(); j++)
+    for (int i = 0; i < 3; i++) {
+      const int a = facets[j].index[i], b = facets[j].index[(i + 1) % 3];
+      out[fill[a]++] = {a, b, (int) j};
+    }
+  for (int q = 0; q < m; q++) std::sort(out.begin() + first[q], out.begin() + first[q + 1]);
+  // the facets (other than skip) with the directed edge a -> b
+  const auto with_edge = [&](int a, int b, int skip, std::vector<int> &found) {
+    found.clear();
+    const auto r =
+        std::equal_range(out.begin() + first[a], out.begin() + first[a + 1], Edge{a, b, 0});
+    for (auto it = r.first; it != r.second; ++it)
+      if (it->facet != skip) found.push_back(it->facet);
+  };
+
+  // directed edges used twice: a flipped facet has all three, its neighbours one each
+  std::vector<int> ndup(facets.size(), 0);
+  bool dup = false;
+  for (int q = 0; q < m; q++)
+    for (int e = first[q], g; e < first[q + 1]; e = g) {
+      for (g = e + 1; g < first[q + 1] && out[g].b == out[e].b;) g++;
+      if (g - e == 1) continue;
+      dup = true;
+      for (int h = e; h < g; h++) ndup[out[h].facet]++;
+    }
+  std::vector<int> found;
+  if (dup) {
+    // the facet with most doubled edges, the first in the file among them
+    size_t worst = 0;
+    for (size_t j = 0; j < facets.size(); j++)
+      if (ndup[j] > ndup[worst]) worst = j;
+    const Facet &f = facets[worst];
+    std::string others;
+    for (int i = 0; i < 3; i++) {
+      with_edge(f.index[i], f.index[(i + 1) % 3], (int) worst, found);
+      if (!found.empty())
+        others += (others.empty() ? "" : ", ") + std::to_string(facets[found.front()].line);
+    }
+    if (ndup[worst] == 3)
+      fail(f.line, "facet " + tags(f) + " of RVE " + std::to_string(f.rve + 1) +
+                       " runs the wrong way round (or is given twice): each of its edges is "
+                       "traversed in the same direction by another facet (lines " + others +
+                       "); " + rule);
+    fail(f.line, "an edge of facet " + tags(f) + " of RVE " + std::to_string(f.rve + 1) +
+                     " is traversed in the same direction by the facet at line " + others +
+                     ": the surface is not consistently oriented or not a surface; " + rule);
+  }
+
+  // every directed edge needs its reverse; the first facet in the file with an open edge is named
+  int open = 0, first_open = -1, open_edge = 0;
+  for (size_t j = 0; j < facets.size(); j++)
+    for (int i = 0; i < 3; i++) {
+      with_edge(facets[j].index[(i + 1) % 3], facets[j].index[i], -1, found);
+      if (!found.empty()) continue;
+      if (!open++) first_open = (int) j, open_edge = i;
+    }
+  if (open) {
+    const Facet &f = facets[first_open];
+    fail(f.line, "the frame surface of RVE " + std::to_string(f.rve + 1) + " is not closed: edge " +
+                     std::to_string(f.vert[open_edge]) + "-" +
+                     std::to_string(f.vert[(open_edge + 1) % 3]) + " of facet " + tags(f) +
+                     " belongs to no other facet (" + std::to_string(open) +
+                     " open edges in all, e.g. facets missing); " + rule);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   the facets at the reference positions: nonzero size, positive enclosed
+   volume equal to |V|, area vectors equal to the facets' (thesis 4.47-4.48,
+   rvelab.builders.surface.area_vectors: 1/3 of a triangle's area normal at
+   each vertex, 1/2 of a segment's outward normal at each end)
+------------------------------------------------------------------------- */
+
+void Frame::check_geometry(const std::vector<double> &X, double tol) const
+{
+  if (facets.empty()) return;
+  const int nrve = (int) rves.size(), m = (int) atoms.size();
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.10g", v);
+    return std::string(buf);
+  };
+  const auto vec = [&](const double *v) {
+    return "(" + num(v[0]) + " " + num(v[1]) + (dimension == 3 ? " " + num(v[2]) : "") + ")";
+  };
+
+  // facet sizes; in 2D relative to the RVE's perimeter
+  std::vector<double> perimeter(nrve, 0.0), vol(nrve, 0.0), calc(3 * (size_t) m, 0.0);
+  std::vector<int> nfacet(nrve, 0);
+  for (size_t j = 0; j < facets.size(); j++) {
+    const Facet &f = facets[j];
+    const int *vidx = f.index;
+    nfacet[f.rve]++;
+    if (dimension == 2) {
+      const double *a = &X[3 * vidx[0]], *b = &X[3 * vidx[1]];
+      perimeter[f.rve] += std::hypot(b[0] - a[0], b[1] - a[1]);
+    }
+  }
+
+  for (size_t j = 0; j < facets.size(); j++) {
+    const Facet &f = facets[j];
+    const int *vidx = f.index;
+    const double *o = rves[f.rve].origin;
+    double p[3][3];
+    for (int i = 0; i < f.nvert; i++)
+      for (int c = 0; c < 3; c++) p[i][c] = X[3 * vidx[i] + c] - o[c];
+    if (dimension == 2) {
+      const double d[2] = {p[1][0] - p[0][0], p[1][1] - p[0][1]};
+      const double len = std::hypot(d[0], d[1]);
+      if (!(len > DEGENERATE * perimeter[f.rve]))
+        fail(f.line, "segment " + std::to_string(f.vert[0]) + " " + std::to_string(f.vert[1]) +
+                         " of RVE " + std::to_string(f.rve + 1) + " has length " + num(len) +
+                         " at the reference positions: a degenerate facet (its two frame atoms "
+                         "sit at one place)");
+      vol[f.rve] += 0.5 * (p[0][0] * p[1][1] - p[0][1] * p[1][0]);
+      // outward normal (dy, -dx) of a counter-clockwise segment, half at each end
+      for (int i = 0; i < 2; i++) {
+        calc[3 * vidx[i]] += 0.5 * d[1];
+        calc[3 * vidx[i] + 1] -= 0.5 * d[0];
+      }
+      continue;
+    }
+    double e1[3], e2[3], e3[3];
+    for (int c = 0; c < 3; c++) {
+      e1[c] = p[1][c] - p[0][c];
+      e2[c] = p[2][c] - p[0][c];
+      e3[c] = p[2][c] - p[1][c];
+    }
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                         e1[0] * e2[1] - e1[1] * e2[0]};
+    const double n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+    const auto sq = [](const double *v) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; };
+    const double lmax2 = std::max(sq(e1), std::max(sq(e2), sq(e3)));
+    // |n| = 2 area <= lmax^2 sqrt(3)/2; degenerate when the triangle is flat to round-off
+    if (!(n2 > DEGENERATE * DEGENERATE * lmax2 * lmax2))
+      fail(f.line, "triangle " + std::to_string(f.vert[0]) + " " + std::to_string(f.vert[1]) + " " +
+                       std::to_string(f.vert[2]) + " of RVE " + std::to_string(f.rve + 1) +
+                       " has area " + num(0.5 * std::sqrt(n2)) + " (longest edge " +
+                       num(std::sqrt(lmax2)) + ") at the reference positions: a degenerate "
+                       "facet (its frame atoms are collinear or coincide)");
+    vol[f.rve] += (p[0][0] * n[0] + p[0][1] * n[1] + p[0][2] * n[2]) / 6.0;
+    for (int i = 0; i < 3; i++)
+      for (int c = 0; c < 3; c++) calc[3 * vidx[i] + c] += n[c] / 6.0;
+  }
+
+  const std::string what = dimension == 3 ? "volume" : "area";
+  for (int k = 0; k < nrve; k++) {
+    if (!nfacet[k]) continue;
+    const RVE &r = rves[k];
+    if (!(vol[k] > 0.0))
+      fail(r.line, "the facets of RVE " + std::to_string(k + 1) + " enclose " + what + " " +
+                       num(vol[k]) + " <= 0 at the reference positions: they are oriented "
+                       "inward; facets must run counter-clockwise seen from outside "
+                       "(outward normals)");
+    const double rel = std::fabs(r.volume - vol[k]) / vol[k];
+    if (!(rel <= tol))
+      fail(r.line, "RVE " + std::to_string(k + 1) + " gives |V| = " + num(r.volume) +
+                       " but its facets enclose " + what + " " + num(vol[k]) +
+                       " at the reference positions (relative difference " + num(rel) +
+                       ", allowed frame_tol = " + num(tol) + "). |V| must be the " + what +
+                       " the facets enclose where the fix is defined (for other reference "
+                       "positions rvelab.builders.surface.rereferenced recomputes it); keyword "
+                       "frame_tol loosens the check");
+  }
+
+  if (!has_area) return;
+  std::vector<double> amax(nrve, 0.0);
+  for (int q = 0; q < m; q++) {
+    const double *c = &calc[3 * q];
+    amax[atoms[q].rve] =
+        std::max(amax[atoms[q].rve], std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]));
+  }
+  for (int q = 0; q < m; q++) {
+    const Atom &a = atoms[q];
+    if (!nfacet[a.rve]) continue;
+    const double *c = &calc[3 * q];
+    const double d[3] = {a.area[0] - c[0], a.area[1] - c[1], a.area[2] - c[2]};
+    const double rel = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / amax[a.rve];
+    if (!(rel <= tol))
+      fail(a.line, "the area vector " + vec(a.area) + " of frame atom " + std::to_string(a.tag) +
+                       " is not the one its facets give, " + vec(c) +
+                       " at the reference positions (difference " + num(rel) +
+                       " of the largest |A_q| of RVE " + std::to_string(a.rve + 1) +
+                       ", allowed frame_tol = " + num(tol) + "): A_q is the sum of 1/" +
+                       (dimension == 3 ? "3 of the area normals of its triangles"
+                                       : "2 of the outward normals of its segments") +
+                       " (rvelab.builders.surface.area_vectors); keyword frame_tol loosens "
+                       "the check");
+  }
 }

@@ -2,6 +2,11 @@
    rvelab: the frame file (doc/frame_file.md) parsed into plain data.
    No LAMMPS state is touched here; errors are thrown as FrameError with
    the file name and line number, and the fix turns them into error->all().
+   Besides the layout, the frame is checked for what it claims: finite
+   numbers, tags that fit this build's tagint, a closed and consistently
+   oriented surface (parse), and, against the reference positions, facets
+   of nonzero size enclosing the RVE's |V| and area vectors equal to the
+   facets' (check_geometry).
 ------------------------------------------------------------------------- */
 
 #ifndef RVELAB_RVE_FRAME_H
@@ -28,6 +33,7 @@ struct RVE {
   double origin[3];    // point O about which F maps: x = O + F (X - O)
   tagint tag_lo;       // atoms with tag_lo <= tag <= tag_hi belong to this RVE
   tagint tag_hi;
+  int line;            // line in the frame file, for error messages
 };
 
 struct Atom {
@@ -46,12 +52,21 @@ struct Facet {
   int rve;           // 0-based RVE index
   int nvert;         // 3 (triangle, 3D) or 2 (segment, 2D)
   tagint vert[3];    // frame atom tags, counter-clockwise seen from outside
+  int index[3];      // their positions in Frame::atoms
   int line;
 };
+
+// default relative tolerance of check_geometry() (fix keyword frame_tol);
+// doc/rve_fix_common.rst, "Frame checks", says how it was chosen
+constexpr double DEFAULT_TOL = 1.0e-6;
+// a facet whose area (3D, relative to its longest edge squared) or length (2D,
+// relative to its RVE's perimeter) is below this is degenerate
+constexpr double DEGENERATE = 1.0e-12;
 
 struct Frame {
   std::string file;
   int dimension = 3;
+  bool has_area = false;    // the Frame Atoms lines give area vectors
   std::vector<RVE> rves;
   std::vector<Atom> atoms;
   std::vector<Link> links;
@@ -62,6 +77,17 @@ struct Frame {
   static Frame parse(const std::string &text, const std::string &file);
   // index of the RVE owning an atom tag, or -1
   int rve_of_tag(tagint tag) const;
+  // the claims of the facets at the reference positions X (M x 3, indexed like
+  // atoms): no degenerate facet, enclosed volume > 0 and equal to |V| within
+  // the relative tolerance tol, area vectors (if given) equal to the facets'
+  // within tol of the RVE's largest |A_q|. O(M + facets); throws FrameError
+  void check_geometry(const std::vector<double> &X, double tol) const;
+
+ private:
+  // every facet edge shared by exactly two facets in opposite directions (3D),
+  // every vertex once start and once end of a segment (2D); called by parse
+  void check_surface() const;
+  [[noreturn]] void fail(int line, const std::string &msg) const;
 };
 
 }    // namespace RVEFrame

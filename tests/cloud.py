@@ -2,11 +2,13 @@
 
 The atoms do not interact (pair_style zero), so all forces and torques come
 from the fix. Vertices of a perturbed octahedron (3D) or pentagon (2D) carry
-facets that close around the origin, so rve/traction accepts the frame.
+facets that close around the origin, with the volume and area vectors they
+give, so the fixes accept the frame.
 """
 
 import numpy as np
 
+from rvelab.builders.surface import area_vectors, enclosed_volume
 from rvelab.frame import Frame, RVEInfo
 
 F_GENERAL = np.array([[1.04, 0.13, -0.05], [-0.08, 0.97, 0.11], [0.06, -0.09, 1.02]])
@@ -69,14 +71,14 @@ def create(lmp, tmp_path, dim, fix, seed=3, links=None):
         lmp.command("create_atoms 1 single " + " ".join(repr(float(c)) for c in p))
     for i in range(n):
         lmp.command(f"set atom {i + 1} diameter {rng.uniform(0.8, 1.2)!r} density {rng.uniform(1.5, 2.5)!r}")
-    area = rng.normal(size=(n, 3))
-    if dim == 2:
-        area[:, 2] = 0.0
-    area -= area.mean(axis=0)  # a closed frame: sum A_q = 0
+    rng.normal(size=(n, 3))  # drawn as before, so the later draws (spins) stay the same
+    # a frame consistent with its facets, as the fixes require (doc/frame_file.md)
+    area = area_vectors(x, facets)
+    volume = enclosed_volume(x, facets, dim)
     if links is None:
         links = [[1, 2], [1, 3], [4, 5]] if dim == 2 else [[1, 2], [1, 3], [1, 5], [4, 6]]
     origin = (0.3, -0.2, 0.0 if dim == 2 else 0.1)
-    frame = Frame(dim, [RVEInfo(30.0, origin, (1, n))], np.arange(1, n + 1), area=area,
+    frame = Frame(dim, [RVEInfo(volume, origin, (1, n))], np.arange(1, n + 1), area=area,
                   links=links, facets=facets + 1)
     path = tmp_path / "cloud.frame"
     frame.write(path)

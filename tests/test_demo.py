@@ -7,6 +7,7 @@ import numpy as np
 
 from rvelab.build import fcc_cube
 from rvelab.cli import default_scene, main
+from rvelab.frame import Frame
 from rvelab.lammps_rve import LammpsRVE
 from rvelab.results import ResultFile
 from rvelab.scene import load_scene
@@ -32,11 +33,10 @@ def run_cu_under_D(out, cells=4, penalty=50.0):
     after every increment, each step appended to ``out``."""
     rve = fcc_cube(cells, CU_LATTICE, mass=CU_MASS)
     rve.write(out.parent / "cu")
+    # relaxed free before the fix exists; that cluster, with its frame re-referenced, is F = 1
     with LammpsRVE("D", out.parent / "cu" / "rve.frame", data=out.parent / "cu" / "rve.data", units="metal",
-                   # relaxed free before the fix exists, keeping the frame file of the perfect lattice
                    interactions=["pair_style eam/alloy", "pair_coeff * * Cu_mishin1.eam.alloy Cu",
-                                 "neighbor 1.0 bin", "min_style cg", "minimize 0 1e-8 2000 20000",
-                                 "reset_timestep 0"],
+                                 "min_style cg"], relax_free=1e-8,
                    neighbor=1.0, penalty=[penalty], fix_options="remap yes") as sim, \
             ResultFile(out, {"units": "metal", "stress_unit": "bar"}) as res:
         for f in load_path():
@@ -66,7 +66,10 @@ def test_cu_crystal_under_D_through_the_rve_object(tmp_path):
     assert np.all(dsig < -0.5) and np.all(dsig > -2.0)
     # shear loads sigma12 positive and monotonically
     assert np.all(np.diff(sigma[4:, 0, 1]) > 0)
-    np.testing.assert_allclose(volume, [np.linalg.det(f) * (4 * 3.615) ** 3 for f in path], rtol=1e-12)
+    # |V| of the relaxed cluster's frame: a little below the perfect lattice's (surface relaxation)
+    v0 = Frame.read(tmp_path / "cu" / "reference.frame").rves[0].volume
+    assert 0.9 < v0 / (4 * 3.615) ** 3 < 1.0
+    np.testing.assert_allclose(volume, [np.linalg.det(f) * v0 for f in path], rtol=1e-12)
     assert np.all(steps >= 1) and np.all(steps < 2000)
 
 

@@ -96,7 +96,7 @@ def test_S_in_tension_detects_and_reports_frame_particles_without_contacts(tmp_p
     # the stress stays finite (and near zero: a cohesionless packing carries no tension)
     assert np.all(np.isfinite(sigma)) and np.all(np.isfinite(pk1))
     assert abs(sigma[2, 0, 0]) < 0.01 * abs(sigma[1, 0, 0])
-    # one warning per load step with losses, naming the scene, constraint, step and count
+    # a warning when the losses start (then only when they double), naming the scene, constraint, step and count
     texts = [str(w.message) for w in caught if issubclass(w.category, ContactLossWarning)]
     last = [t for t in texts if "load step 2:" in t]
     assert len(last) == 1

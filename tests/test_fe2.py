@@ -215,9 +215,9 @@ def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
     run_fe2(scene, part, resume=True, progress=lambda *a: None)
     with h5py.File(full) as a, h5py.File(part) as b:
         assert b["fe2"]["F"].shape[0] == a["fe2"]["F"].shape[0] == 4
-        for k in ("P", "d", "load"):
-            x, y = a["fe2"][k][()], b["fe2"][k][()]
-            assert np.abs(x - y).max() <= 1e-10 * np.abs(x).max(), k
+        for k in a["fe2"]:  # bit for bit (the rve fixes restore the box's shrink-wrap margin)
+            if k != "wall_time":
+                assert np.array_equal(a["fe2"][k][()], b["fe2"][k][()]), k
 
 
 # Peak loads of the reduced square specimen (fe2-square-quick.toml) for packing seeds 3

@@ -51,3 +51,40 @@ def test_table_rows_and_its_errors(tmp_path):
     t.write_text("1 0 0.1 0 1 0 0 0 1\n")
     with pytest.raises(SetupError, match="in 2D F13, F23, F31, F32 must be 0"):
         build_path(load(path="table", table=str(t)), 2)
+
+
+def test_count_steps_without_building_the_path(tmp_path):
+    from rvelab.loadpath import count_steps
+
+    assert count_steps(load(path="compression_shear", compression_steps=10 ** 12, shear_steps=3)) == 10 ** 12 + 3
+    assert count_steps(load(path="sawtooth", compression_steps=2, cycles=3, steps_per_ramp=4)) == 2 + 3 * 8
+    t = tmp_path / "f.txt"
+    t.write_text("# F\n1 0 0 0 1 0 0 0 1\n\n0.99 0 0 0 1 0 0 0 1\n")
+    assert count_steps(load(path="table", table=str(t))) == 2
+
+
+def test_table_files_that_are_not_tables_name_the_line(tmp_path):
+    t = tmp_path / "f.txt"
+    for content, message in [(b"\x00\x01\xff", "not a text file"),
+                             ("1 0 0 0 1 0 0 0 1\n1 0 0\n", "line 2: needs 9 numbers per line"),
+                             ("1 0 0 0 1 0 0 0 one\n", "line 1: 'one' is not a number"),
+                             ("inf 0 0 0 1 0 0 0 1\n", "line 1: F must be finite"),
+                             ("# only a comment\n", "no rows")]:
+        t.write_bytes(content) if isinstance(content, bytes) else t.write_text(content)
+        with pytest.raises(SetupError, match=message):
+            build_path(load(path="table", table=str(t)), 3)
+    with pytest.raises(SetupError, match="cannot read it"):
+        build_path(load(path="table", table=str(tmp_path / "nope.txt")), 3)
+
+
+def test_increments_beyond_the_stretch_limit_name_the_step_and_the_keys():
+    from rvelab.loadpath import check_increments
+
+    ld = load(path="compression_shear", compression=0.02, compression_steps=2, shear=0.04, shear_steps=2)
+    path = np.concatenate([np.eye(3)[None], build_path(ld, 3)])
+    lo, hi = check_increments(path, ld)
+    assert 0.98 < lo < 1 < hi < 1.03
+    ld = load(path="compression_shear", compression=0.02, compression_steps=2, shear=1e6, shear_steps=2)
+    path = np.concatenate([np.eye(3)[None], build_path(ld, 3)])
+    with pytest.raises(SetupError, match=r"load step 3 \(the increment from step 2\).*raise shear_steps"):
+        check_increments(path, ld)

@@ -41,8 +41,9 @@ def test_sigterm_then_resume_gives_the_uninterrupted_result(tmp_path):
         for c in "DPS":
             sa, sb = a[c]["sigma"][:], b[c]["sigma"][:]
             assert sa.shape == sb.shape == (7, 3, 3)
-            scale = np.abs(sa).max()
-            np.testing.assert_allclose(sb, sa, rtol=0, atol=1e-10 * scale)
+            for k in a[c]:  # bit for bit
+                if k != "wall_time" and isinstance(a[c][k], h5py.Dataset):
+                    np.testing.assert_array_equal(b[c][k][()], a[c][k][()], err_msg=f"{c}/{k}")
             # contact losses are counted against the steps before the restart too
             np.testing.assert_array_equal(b[c]["frame_lost_contacts"][:], a[c]["frame_lost_contacts"][:])
             np.testing.assert_array_equal(b[c]["frame_contacts"][:], a[c]["frame_contacts"][:])

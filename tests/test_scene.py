@@ -72,3 +72,23 @@ def test_atomistic_scene_needs_md_or_static(tmp_path):
         "ftol = 1e-8\nmax_iterations = 3000", "dump_every = 0")
     with pytest.raises(SetupError, match=r"exactly one of \[md\] .* or \[static\]"):
         load_scene(write(tmp_path, text))
+
+
+def test_values_out_of_range_name_the_key_the_value_and_what_is_allowed(tmp_path):
+    cases = [({"chunk = 50": "chunk = 0"}, r"\[relax\] chunk must be an integer >= 1, got 0"),
+             ({"alpha_bar = 2000.0": "alpha_bar = 0.0"}, r"\[relax\] alpha_bar .* must be > 0, got 0\.0"),
+             ({"compression = 0.06": "compression = 1.5"}, r"\[load\] compression .* must be in \[0, 1\), got 1\.5"),
+             ({"timestep = 2e-3": "timestep = nan"}, r"\[scene\] timestep must be a finite number, got nan"),
+             ({'units = "lj"': 'units = "metal"'}, r"\[scene\] units: a granular scene uses lj units")]
+    for edit, message in cases:
+        with pytest.raises(SetupError, match=message):
+            load_scene(write(tmp_path, quick(**edit)))
+
+
+def test_a_loaded_scene_carries_the_plan_of_its_run():
+    scene = load_scene(f"{SCENES}/granular-3d-quick.toml")
+    plan = scene.plan
+    assert plan.load_steps == 7 and plan.constraints == ["D", "P", "S"] and plan.dimension == 3
+    assert 100 < plan.particles < 250 and not plan.particles_exact
+    assert 0 < plan.seconds < 3600 and 0 < plan.memory < plan.memory_limit
+    assert plan.timestep < plan.critical_timestep

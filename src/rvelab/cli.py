@@ -1,5 +1,5 @@
 """Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``,
-``rvelab run``, ``rvelab plot``, ``rvelab validate``.
+``rvelab check``, ``rvelab run``, ``rvelab plot``, ``rvelab validate``.
 
 ``run`` and ``demo`` hand a scene to the runner of its kind (:data:`RUNNERS`),
 ``plot`` a result file to the plot of its kind (:data:`PLOTS`).
@@ -23,6 +23,9 @@ RUNNERS = {
 #: result kind -> (module, function) of its overview plot ``f(result, png) -> png``; others: the default
 PLOTS = {"fe2": ("rvelab.fe2.plot", "plot_fe2")}
 DEFAULT_PLOT = ("rvelab.plot", "plot_result")
+
+ALLOW_CHANGES = ("with --resume: accept a scene changed in what cannot alter completed steps "
+                 "([output] keys, load steps appended at the end, another rvelab version)")
 
 
 def _function(entry):
@@ -53,7 +56,8 @@ def cmd_info(args):
 
 
 def cmd_demo(args):
-    return _run(str(default_scene(args.quick)), args.out, resume=args.resume, plot=not args.no_plot)
+    return _run(str(default_scene(args.quick)), args.out, resume=args.resume, plot=not args.no_plot,
+                allow_changes=args.allow_changes)
 
 
 def _report(rve, out):
@@ -189,11 +193,20 @@ def _show_rvelab_warnings():
     warnings.showwarning = show
 
 
+def cmd_check(args):
+    """Every check of a scene and the estimate of its run, without computing anything."""
+    from rvelab.check import report
+    from rvelab.scene import load_scene
+
+    print("\n".join(report(load_scene(args.scene))))
+    return 0
+
+
 def cmd_run(args):
-    return _run(args.scene, args.out, resume=args.resume, plot=not args.no_plot)
+    return _run(args.scene, args.out, resume=args.resume, plot=not args.no_plot, allow_changes=args.allow_changes)
 
 
-def _run(scene_file, out, resume, plot):
+def _run(scene_file, out, resume, plot, allow_changes=False):
     """Run a scene file with the runner of its kind; plot and name the result (on MPI rank 0)."""
     import warnings
 
@@ -208,7 +221,8 @@ def _run(scene_file, out, resume, plot):
     try:
         with warnings.catch_warnings():
             _show_rvelab_warnings()
-            runner(scene, out, resume=resume, progress=lambda line: print(line, flush=True))
+            runner(scene, out, resume=resume, allow_changes=allow_changes,
+                   progress=lambda line: print(line, flush=True))
     except Interrupted as err:
         print(f"rvelab: {err}", file=sys.stderr)
         return 130
@@ -248,6 +262,7 @@ def main(argv=None):
     demo.add_argument("--quick", action="store_true", help="its quick variant (100 spheres, 4 load steps)")
     demo.add_argument("--out", help="HDF5 result file (default results/<scene name>.h5)")
     demo.add_argument("--resume", action="store_true", help="continue from the last completed load step")
+    demo.add_argument("--allow-changes", action="store_true", help=ALLOW_CHANGES)
     demo.add_argument("--no-plot", action="store_true", help="skip the PNG overview")
     demo.set_defaults(func=cmd_demo)
     add_build_parser(sub)
@@ -255,8 +270,12 @@ def main(argv=None):
     run.add_argument("scene", help="scene file, e.g. inputs/scenes/granular-3d.toml")
     run.add_argument("--out", help="HDF5 result file (default results/<scene name>.h5)")
     run.add_argument("--resume", action="store_true", help="continue from the last completed load step")
+    run.add_argument("--allow-changes", action="store_true", help=ALLOW_CHANGES)
     run.add_argument("--no-plot", action="store_true", help="skip the PNG overview")
     run.set_defaults(func=cmd_run)
+    check = sub.add_parser("check", help="check a scene and estimate its run (memory, time) without running it")
+    check.add_argument("scene", help="scene file, e.g. inputs/scenes/granular-3d-quick.toml")
+    check.set_defaults(func=cmd_check)
     plot = sub.add_parser("plot", help="plot a result file")
     plot.add_argument("result", help="HDF5 result file of 'rvelab run'")
     plot.add_argument("--out", help="PNG file (default: next to the result)")
@@ -274,6 +293,9 @@ def main(argv=None):
     except rvelab.RVEError as err:  # a run that cannot go on; its completed steps are on disk
         print(f"rvelab: {err}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # before a run began (a run says what it kept itself)
+        print(f"rvelab {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

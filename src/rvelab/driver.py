@@ -16,18 +16,27 @@ import time
 
 import numpy as np
 
-from rvelab.lifecycle import STRESS_UNIT, Progress, result_attributes, run_lifecycle
+from rvelab.errors import SetupError
+from rvelab.lifecycle import (STRESS_UNIT, Progress, check_interrupt, record_resumed_scene, result_attributes,
+                              run_lifecycle)
 from rvelab.load_steps import check_finite, load_step
 from rvelab.loadpath import build_path
+from rvelab.loadpath import check_increments as path_increments
+from rvelab.notices import Notices
 from rvelab.results import ResultFile
 from rvelab.scene_rve import prepare_rve, restart_file, scene_rve
-from rvelab.stability import check_deformation
 
 
-def run_scene(scene, out, resume=False, progress=print):
-    """Run ``scene`` (a :class:`rvelab.scene.Scene`) into the HDF5 file ``out``; returns ``out``."""
+def run_scene(scene, out, resume=False, progress=print, allow_changes=False):
+    """Run ``scene`` (a :class:`rvelab.scene.Scene`) into the HDF5 file ``out``; returns ``out``.
+
+    ``resume`` continues every constraint from its last completed load step
+    (the file must have been written by the same scene; ``allow_changes``
+    accepts changes that cannot alter completed steps, :mod:`rvelab.resume_check`).
+    """
     rve = None
-    with run_lifecycle(scene, out, resume) as paths:
+    notices = Notices()
+    with run_lifecycle(scene, out, resume, allow_changes=allow_changes) as paths:
         work = paths.work
         data, frame, dim = prepare_rve(scene, work, resume)
         path = np.concatenate([np.eye(3)[None], build_path(scene["load"], dim, scene.path, scene.resolve)])
@@ -37,49 +46,54 @@ def run_scene(scene, out, resume=False, progress=print):
                                   dimension=dim, constraints=scene["constraints"]["run"])
         say = Progress(progress)
         try:
-            with ResultFile(paths.out, attrs, resume=resume) as res:
-                for c in scene["constraints"]["run"]:
-                    done = res.rows(c) if resume else 0
-                    if done >= len(path):
-                        say(f"[{c}] all {len(path)} load steps done")
-                        continue
-                    rve = scene_rve(scene, c, data, frame, work, done)
-                    contact_rows = res.read(c, "frame_contacts", done) if done else None
-                    step = load_step(scene, rve, c, frame, contact_rows)
-                    say.start(done)
-                    for k in range(done, len(path)):
-                        t0 = time.perf_counter()
-                        f = path[k]
-                        rve.set_F(f)
-                        record, history = step(k)
-                        check_finite(record, f"scene {scene.name}, constraint {c}, load step {k}")
-                        record.update(F=f, wall_time=time.perf_counter() - t0)
-                        rve.write_restart(restart_file(work, c, k))
+            res = ResultFile(paths.out, attrs, resume=resume)
+            if resume:
+                record_resumed_scene(res, scene, paths)
+            for c in scene["constraints"]["run"]:
+                done = res.rows(c) if resume else 0
+                if done >= len(path):
+                    say(f"[{c}] all {len(path)} load steps done")
+                    continue
+                if done and not restart_file(work, c, done - 1).exists():
+                    raise SetupError(f"scene {scene.name}: --resume: {c} completed {done} load steps, but the "
+                                     f"restart file {restart_file(work, c, done - 1)} of the last one is "
+                                     f"missing; start the run anew without --resume")
+                rve = scene_rve(scene, c, data, frame, work, done)
+                contact_rows = res.read(c, "frame_contacts", done) if done else None
+                step = load_step(scene, rve, c, frame, contact_rows, notices)
+                say.start(done)
+                for k in range(done, len(path)):
+                    check_interrupt()
+                    t0 = time.perf_counter()
+                    f = path[k]
+                    rve.set_F(f)
+                    record, history = step(k)
+                    check_finite(record, f"scene {scene.name}, constraint {c}, load step {k}")
+                    record.update(F=f, wall_time=time.perf_counter() - t0)
+                    rve.write_restart(restart_file(work, c, k))
+                    with res.step():  # the step's rows and its relaxation history, or nothing
                         if history is not None:
                             res.put(f"{c}/relaxation/{k:05d}", history)
                         res.append(c, record)
-                        old = restart_file(work, c, k - 1)
-                        if old.exists():
-                            old.unlink()
-                        lost = int(record.get("frame_lost_contacts", 0))
-                        say(f"[{c}] load step {k}/{len(path) - 1} done  F11 {f[0, 0]:.4f} "
-                            f"F12 {f[0, 1]:.4f} F13 {f[0, 2]:.4f}  sigma11 {record['sigma'][0, 0]:.6g}  "
-                            f"relax {int(record['relax_steps'])}  ETA {say.eta(k, len(path))}"
-                            + (f"  frame particles that lost all contacts {lost}" if lost else ""))
-                    rve.close()
-                    rve = None
+                    old = restart_file(work, c, k - 1)
+                    if old.exists():
+                        old.unlink()
+                    lost = int(record.get("frame_lost_contacts", 0))
+                    say(f"[{c}] load step {k}/{len(path) - 1} done  F11 {f[0, 0]:.4f} "
+                        f"F12 {f[0, 1]:.4f} F13 {f[0, 2]:.4f}  sigma11 {record['sigma'][0, 0]:.6g}  "
+                        f"relax {int(record['relax_steps'])}  ETA {say.eta(k, len(path))}"
+                        + (f"  frame particles that lost all contacts {lost}" if lost else ""))
+                rve.close()
+                rve = None
         finally:
             if rve is not None:
                 rve.close()
+            for line in notices.summary():
+                say(f"summary: {line}")
     return out
 
 
 def check_increments(scene, path):
-    """Refuse a load path with a step no RVE can be driven through in one affine remap.
-
-    Every increment F_k F_(k-1)^-1 must pass :func:`rvelab.stability.check_deformation`
-    (principal stretches within 0.5 and 2), before anything is computed.
-    """
-    for k in range(1, len(path)):
-        check_deformation(path[k] @ np.linalg.inv(path[k - 1]),
-                          where=f"scene {scene.path}: [load] load step {k} (the increment from step {k - 1})")
+    """Refuse a load path with a step no RVE can be driven through in one affine remap
+    (:func:`rvelab.loadpath.check_increments`: principal stretches of every increment within 0.5 and 2)."""
+    path_increments(path, scene["load"], scene.path, scene.resolve)

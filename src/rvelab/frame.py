@@ -105,38 +105,104 @@ class Frame:
 
     @classmethod
     def read(cls, path):
-        """Read a frame file (no validation beyond the layout: the fixes validate)."""
-        with open(path) as fh:
-            raw = fh.read().splitlines()
+        """Read a frame file (the layout only: the fixes validate the content).
+
+        A file that cannot be read, is not text or breaks the layout
+        (``doc/frame_file.md``) is refused with a :class:`SetupError` naming
+        the file and the line: a count that is not an integer, a row with the
+        wrong number of columns or a word that is not a number, a missing
+        section, or a section whose entries differ from its header count.
+        """
+        where = f"frame file {path}"
+        try:
+            with open(path, "rb") as fh:
+                data = fh.read()
+        except OSError as err:
+            raise SetupError(f"{where}: cannot read it ({err.strerror})") from None
+        try:
+            raw = data.decode("utf-8").splitlines()
+        except UnicodeDecodeError:
+            raise SetupError(f"{where}: not a text file (a frame file is text, doc/frame_file.md)") from None
         if not raw or not raw[0].startswith("rvelab frame"):
             raise SetupError(f"{path} line 1: not a frame file (must start with 'rvelab frame')")
         counts, sections, current = {}, {}, None
-        for line in raw[1:]:
+        for number, line in enumerate(raw[1:], start=2):
             words = line.split("#", 1)[0].split()
             if not words:
                 continue
             text = " ".join(words)
-            if text in ("RVEs", "Frame Atoms", "Links", "Facets"):
+            if text in _SECTIONS:
+                if text in sections:
+                    raise SetupError(f"{where} line {number}: section '{text}' given twice")
                 current = sections.setdefault(text, [])
             elif current is None:
-                counts[" ".join(words[1:])] = int(words[0])
+                key = " ".join(words[1:])
+                if key not in _COUNTS:
+                    raise SetupError(f"{where} line {number}: unknown header line {line.strip()!r}; "
+                                     f"allowed: N {', N '.join(_COUNTS)}")
+                counts[key] = (_integer(words[0], where, number), number)
             else:
-                current.append(words)
-        dim = counts.get("dimension", 3)
-        rves = [RVEInfo(float(w[1]), tuple(float(c) for c in w[2:5]), (int(w[5]), int(w[6])))
-                for w in sorted(sections["RVEs"], key=lambda w: int(w[0]))]
-        atoms = sections["Frame Atoms"]
-        area = None
-        if atoms and len(atoms[0]) == 5:
-            area = np.array([[float(c) for c in w[2:5]] for w in atoms])
-        facets = sections.get("Facets", [])
+                current.append((number, words))
+        dim = counts.get("dimension", (3, 0))[0]
+        if dim not in (2, 3):
+            raise SetupError(f"{where} line {counts['dimension'][1]}: dimension must be 2 or 3, got {dim}")
+        for name in ("RVEs", "Frame Atoms"):
+            if name not in sections:
+                raise SetupError(f"{where}: no '{name}' section (doc/frame_file.md)")
+        for name, key in _SECTIONS.items():
+            given = len(sections.get(name, []))
+            if key in counts and counts[key][0] != given:
+                raise SetupError(f"{where} line {counts[key][1]}: the header says {counts[key][0]} {key}, "
+                                 f"section '{name}' has {given}")
+        rv = [_row(w, n, where, "RVEs", (7,), "id volume ox oy oz tag_lo tag_hi", "iffffii")
+              for n, w in sections["RVEs"]]
+        rves = [RVEInfo(w[1], tuple(w[2:5]), (w[5], w[6])) for w in sorted(rv, key=lambda w: w[0])]
+        atoms = [_row(w, n, where, "Frame Atoms", (2, 5), "tag rve [Ax Ay Az]", "iifff")
+                 for n, w in sections["Frame Atoms"]]
+        widths = {len(w) for w in atoms}
+        if len(widths) > 1:
+            n = next(n for (n, w), a in zip(sections["Frame Atoms"], atoms) if len(a) != len(atoms[0]))
+            raise SetupError(f"{where} line {n}: every 'Frame Atoms' line gives its area vector or none does")
+        area = np.array([w[2:5] for w in atoms]) if atoms and len(atoms[0]) == 5 else None
+        links = [_row(w, n, where, "Links", (2,), "tag_minus tag_plus", "ii")
+                 for n, w in sections.get("Links", [])]
+        facets = [_row(w, n, where, "Facets", (1 + dim,), "rve tag tag" + (" tag" if dim == 3 else ""), "i" * 4)
+                  for n, w in sections.get("Facets", [])]
         return cls(
             dimension=dim,
             rves=rves,
-            tags=[int(w[0]) for w in atoms],
-            rve=[int(w[1]) - 1 for w in atoms],
+            tags=[w[0] for w in atoms],
+            rve=[w[1] - 1 for w in atoms],
             area=area,
-            links=[[int(w[0]), int(w[1])] for w in sections.get("Links", [])],
-            facets=[[int(t) for t in w[1:]] for w in facets],
-            facet_rve=[int(w[0]) - 1 for w in facets],
+            links=[[w[0], w[1]] for w in links],
+            facets=[w[1:] for w in facets],
+            facet_rve=[w[0] - 1 for w in facets],
         )
+
+
+#: the sections of a frame file and the header count of each
+_SECTIONS = {"RVEs": "rves", "Frame Atoms": "frame atoms", "Links": "links", "Facets": "facets"}
+_COUNTS = ("dimension", "rves", "frame atoms", "links", "facets")
+
+
+def _integer(word, where, number):
+    try:
+        return int(word)
+    except ValueError:
+        raise SetupError(f"{where} line {number}: {word!r} is not an integer") from None
+
+
+def _row(words, number, where, section, widths, columns, kinds):
+    """One section line as numbers (``kinds``: i integer, f float per column), or a SetupError naming the line."""
+    if len(words) not in widths:
+        raise SetupError(f"{where} line {number}: a '{section}' line has the columns {columns}, "
+                         f"got {len(words)} numbers")
+    out = []
+    for word, kind in zip(words, kinds):
+        try:
+            out.append(int(word) if kind == "i" else float(word))
+        except ValueError:
+            what = "an integer" if kind == "i" else "a number"
+            raise SetupError(f"{where} line {number}: {word!r} in '{section}' is not {what} "
+                             f"(columns {columns})") from None
+    return out

@@ -37,6 +37,7 @@ import numpy as np
 
 from rvelab.engine import OwnsLammps, commands, lammps_instance
 from rvelab.errors import SetupError, StabilityError
+from rvelab.lifecycle import check_interrupt
 from rvelab.library import min_det, output_array, penalty_modes, rve_count, set_F
 from rvelab.outputs import RVEOutputs
 
@@ -175,7 +176,11 @@ class LammpsRVE(OwnsLammps):
 
         if restart is not None:
             head = (granular_restart_commands(restart) if self.granular else [f"read_restart {restart}"])
+            # thermo_temp was made with the instance, before read_restart set the dimension; the
+            # dimension command would reset its extra degrees of freedom, read_restart does not:
+            # in 2D temp and ke (ke = temp x dof) would differ from the uninterrupted run's
             self.command(head)
+            self.command(f"compute_modify thermo_temp extra/dof {self.dimension}")
         else:
             from rvelab.frame import Frame
 
@@ -243,7 +248,12 @@ class LammpsRVE(OwnsLammps):
         return int(self.lmp.extract_global("ntimestep"))
 
     def command(self, lines, where=None):
-        """Run LAMMPS commands on the instance (the results become stale)."""
+        """Run LAMMPS commands on the instance (the results become stale).
+
+        A safe point of a run: a signal received earlier is honoured here
+        (:func:`rvelab.lifecycle.check_interrupt`).
+        """
+        check_interrupt()
         self._results = None
         commands(self.lmp, lines, where=where or self.where)
 

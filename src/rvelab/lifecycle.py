@@ -3,13 +3,24 @@
 A run takes a validated scene and a result file; :func:`run_lifecycle` is the
 frame around its work:
 
+* the run takes its output for itself (:class:`rvelab.output_lock.OutputLock`)
+  before touching it; a second run on it is refused, naming the first;
 * the result file's folder and the run's work folder (``<out>.work``) exist,
-  and ``--resume`` finds the result file it continues;
-* SIGTERM stops the run like Ctrl-C, between LAMMPS commands; either ends it
-  with :class:`Interrupted`, whose message names the scene and the file that
-  holds the completed steps; the previous handler comes back afterwards;
+  and ``--resume`` finds the result file it continues, written by the same
+  scene (:func:`rvelab.resume_check.check_resume`);
+* SIGTERM stops the run like Ctrl-C. The handler raises KeyboardInterrupt and
+  also records the signal, and :func:`check_interrupt` raises again at the
+  next safe point (every LAMMPS command of a :class:`~rvelab.lammps_rve.LammpsRVE`,
+  every load step), so a signal that arrives inside a callback that swallows
+  exceptions is still honoured. The run ends with :class:`Interrupted`, whose
+  message names the scene and the file that holds the completed steps; the
+  previous handlers come back afterwards. Result files are written a load
+  step at a time, atomically (:mod:`rvelab.results`), so an interrupt at any
+  moment loses at most the step in progress;
+* an OS error (a read-only folder, a full disk) ends the run with a message
+  naming the file instead of a traceback;
 * :func:`result_attributes` are the file attributes every result carries
-  (scene name and text, kind, versions of rvelab, LAMMPS and h5py);
+  (scene name, text and hash, kind, versions of rvelab, LAMMPS and h5py);
 * :class:`Progress` prints the progress lines (on MPI rank 0 only).
 """
 
@@ -22,6 +33,8 @@ from pathlib import Path
 
 import rvelab
 from rvelab.errors import RVEError, SetupError
+from rvelab.output_lock import OutputLock
+from rvelab.resume_check import check_resume, scene_hash
 
 #: the pressure unit of each LAMMPS unit style, as stored with the stresses
 STRESS_UNIT = {"lj": "lj pressure", "metal": "bar", "real": "atm", "si": "Pa"}
@@ -37,47 +50,117 @@ class RunPaths:
 
     out: Path
     work: Path
+    allowed: list = None  # scene changes a resume accepted (--allow-changes)
 
 
 def result_attributes(scene, **extra):
     """The file attributes of a run of ``scene``: its name, text and kind, the versions, and ``extra``."""
     import h5py
 
-    attrs = {"scene_name": scene.name, "scene": scene.text, "kind": scene.kind,
+    attrs = {"scene_name": scene.name, "scene": scene.text, "scene_sha256": scene_hash(scene.text),
+             "kind": scene.kind,
              "rvelab_version": rvelab.__version__, "lammps_version": md.version("lammps"),
              "h5py_version": h5py.__version__}
     attrs.update(extra)
     return attrs
 
 
+_signalled = []  # signals received since the run began and not yet honoured
+
+
 def _raise_interrupt(signum, frame):
+    _signalled.append(signum)
     raise KeyboardInterrupt
 
 
-@contextlib.contextmanager
-def run_lifecycle(scene, out, resume=False, rank=0, barrier=None):
-    """Prepare the run's paths and stop it cleanly on SIGTERM or Ctrl-C; yields :class:`RunPaths`.
+def check_interrupt():
+    """Honour a signal that arrived earlier but whose KeyboardInterrupt was swallowed."""
+    if _signalled:
+        raise KeyboardInterrupt
 
-    ``rank`` and ``barrier`` (a callable) let one MPI rank make the folders
-    while the others wait.
+
+@contextlib.contextmanager
+def run_lifecycle(scene, out, resume=False, rank=0, barrier=None, allow_changes=False):
+    """Own the output, prepare the run's paths and stop it cleanly on SIGTERM or Ctrl-C; yields :class:`RunPaths`.
+
+    ``rank`` and ``barrier`` (a callable) let one MPI rank take the output and
+    make the folders while the others wait. ``allow_changes``: resume a file
+    written by a scene that differs in what cannot alter completed steps.
     """
     out = Path(out)
     paths = RunPaths(out=out, work=out.with_suffix(".work"))
-    if resume and not out.exists():
-        raise SetupError(f"scene {scene.path}: --resume needs the result file {out}, which does not exist")
-    if rank == 0:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        paths.work.mkdir(parents=True, exist_ok=True)
-    if barrier is not None:
-        barrier()
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    lock = OutputLock(out)
+    previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGINT)}
+    _signalled.clear()
     try:
+        if rank == 0:
+            _make_folder(out.parent)
+            lock.acquire()
+            if resume:
+                paths.allowed = _check_resumable(scene, out, allow_changes)
+            _make_folder(paths.work)
+        if barrier is not None:
+            barrier()
         yield paths
     except KeyboardInterrupt:
-        raise Interrupted(f"scene {scene.name}: interrupted; {out} holds the completed load steps, "
-                          f"continue with --resume") from None
+        raise _interrupted(scene, out) from None
+    except Exception as err:
+        if _signalled:  # the signal's KeyboardInterrupt came wrapped (e.g. ctypes.ArgumentError)
+            raise _interrupted(scene, out) from None
+        if isinstance(err, OSError):
+            where = err.filename or out
+            raise RVEError(f"scene {scene.name}: {where}: {err.strerror or err}; the load steps completed "
+                           f"before are in {out}") from None
+        raise
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        lock.release()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        _signalled.clear()
+
+
+def _interrupted(scene, out):
+    held = (f"{out} holds the completed load steps, continue with --resume" if out.exists()
+            else f"no load step was completed, so nothing was written to {out}")
+    return Interrupted(f"scene {scene.name}: interrupted; {held}")
+
+
+def _make_folder(path):
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise SetupError(f"cannot make the folder {path}: {err.strerror}") from None
+
+
+def _check_resumable(scene, out, allow_changes):
+    """The file to resume exists, is readable and was written by this scene."""
+    import h5py
+
+    if not out.exists():
+        raise SetupError(f"scene {scene.path}: --resume needs the result file {out}, which does not exist")
+    try:
+        with h5py.File(out, "r") as h5:
+            attrs = dict(h5.attrs)
+            rows = max([g["F"].shape[0] for g in h5.values() if isinstance(g, h5py.Group) and "F" in g],
+                       default=0)
+    except OSError as err:
+        raise SetupError(f"--resume: {out} is not a readable result file ({err}); start the run anew "
+                         f"without --resume (the file is left as it is)") from None
+    return check_resume(scene, attrs, rows, allow_changes)
+
+
+def record_resumed_scene(res, scene, paths):
+    """After a resume that accepted changes: the file's scene becomes today's, the old ones are kept."""
+    if not paths.allowed:
+        return
+    import json
+
+    attrs = res.attrs
+    history = json.loads(attrs.get("scene_history", "[]"))
+    history.append({"scene": attrs.get("scene", ""), "scene_sha256": attrs.get("scene_sha256", ""),
+                    "rvelab_version": attrs.get("rvelab_version", "")})
+    res.set_attrs({"scene": scene.text, "scene_sha256": scene_hash(scene.text),
+                   "rvelab_version": rvelab.__version__, "scene_history": json.dumps(history)})
 
 
 def clock(seconds):

@@ -12,8 +12,6 @@ relaxation history (granular) or None.
   bars (:func:`rvelab.sampling.sample_load_step`).
 """
 
-import warnings
-
 import numpy as np
 
 from rvelab.errors import ContactLossWarning, RVEError
@@ -72,21 +70,24 @@ def _stress_record(rve):
             "penalty_energy": o.energy}
 
 
-def load_step(scene, rve, c, frame=None, contact_history=None):
+def load_step(scene, rve, c, frame=None, contact_history=None, notices=None):
     """The relax-or-sample of one load step of ``scene`` on ``rve`` (a :class:`LammpsRVE`).
 
     ``frame`` (the frame file; granular) is used to count frame particles without
     contacts after each step; ``contact_history`` holds their contacts at the
-    steps recorded before a resume.
+    steps recorded before a resume. Conditions worth a warning go to
+    ``notices`` (:class:`rvelab.notices.Notices`; default: a new one).
     """
     if scene.kind == "granular":
-        return _granular_step(scene, rve, c, frame, contact_history)
+        from rvelab.notices import Notices
+
+        return _granular_step(scene, rve, c, frame, contact_history, notices or Notices())
     if scene.has("static"):
         return _static_step(scene, rve)
     return _md_step(scene, rve)
 
 
-def _granular_step(scene, rve, c, frame, contact_history):
+def _granular_step(scene, rve, c, frame, contact_history, notices):
     from rvelab.relax import QuasiStatic
 
     relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], rve.where)
@@ -112,8 +113,9 @@ def _granular_step(scene, rve, c, frame, contact_history):
             without, lost = contacts.update(per_atom)
             record.update(frame_contacts=per_atom, frame_without_contacts=without, frame_lost_contacts=lost)
             if lost:
-                warnings.warn(contact_loss_message(scene.name, c, k, without, lost, contacts.particles),
-                              ContactLossWarning, stacklevel=2)
+                notices.report(f"[{c}] frame particles that lost all contacts", lost, f"load step {k}",
+                               contact_loss_message(scene.name, c, k, without, lost, contacts.particles),
+                               ContactLossWarning)
         return record, np.array(r.history, dtype=float).reshape(-1, 2)
 
     rve.use(relax)  # its fixes exist before the first step, as in the restart files
@@ -134,10 +136,12 @@ def _static_step(scene, rve):
 
 
 def _md_step(scene, rve):
-    from rvelab.sampling import initial_velocity_command, thermostat_commands
+    from rvelab.sampling import (RESEEDED, initial_velocity_command, load_step_seed, thermostat_commands,
+                                 thermostat_fix_ids)
 
     md, seed = scene["md"], scene["scene"]["seed"]
-    lines = thermostat_commands(md["thermostat"], md["temperature"], md["damp"], seed)
+    kind = md["thermostat"]
+    lines = thermostat_commands(kind, md["temperature"], md["damp"], seed)
     if rve.step == 0:
         lines = [initial_velocity_command(md["temperature"], seed)] + lines
     rve.command(lines)
@@ -146,6 +150,9 @@ def _md_step(scene, rve):
     p = rve.nktv2p
 
     def md_step(k):
+        if kind in RESEEDED:  # a stream of its own per load step (load_step_seed)
+            rve.command([f"unfix {i}" for i in thermostat_fix_ids(kind)]
+                        + thermostat_commands(kind, md["temperature"], md["damp"], load_step_seed(seed, k)))
         s = rve.sample(md["relax_steps"], md["average_steps"], md["sample_every"])
         return {"sigma": s["sigma"][0] * p, "sigma_err": s["sigma_err"][0] * p, "P": s["P"][0] * p,
                 "volume": s["volume"][0], "kinetic_energy": s["kinetic_energy"],

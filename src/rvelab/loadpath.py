@@ -12,17 +12,44 @@ an (n, 3, 3) array. In 2D only the in-plane block changes.
 * ``sawtooth`` (thesis 5.3.2): compression as in ``compression_shear``, then
   ``cycles`` shear cycles 0 -> ``amplitude`` -> 0, ``steps_per_ramp`` steps each way;
 * ``table``: F from a text file, 9 numbers per line (row-major), ``#`` comments.
+
+:func:`count_steps` counts a path's load steps without building it (so a
+scene can be refused before a huge path is made), :func:`check_increments`
+holds every step of a path to the stretch limit of
+:func:`rvelab.stability.check_deformation` and names the keys to change.
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
 
-from rvelab.errors import SetupError
+from rvelab.errors import SetupError, StabilityError
+
+
+def count_steps(load, scene_path="<scene>", resolve=Path):
+    """Load steps of the ``[load]`` section (F = 1 not counted), without building the path.
+
+    A table is read (and checked) for it.
+    """
+    kind = load["path"]
+    if kind == "table":
+        return len(read_table(resolve(load["table"]), scene_path)[0])
+    if kind == "sawtooth":
+        return load["compression_steps"] + load["cycles"] * 2 * load["steps_per_ramp"]
+    return load["compression_steps"] + load["shear_steps"]
 
 
 def build_path(load, dimension, scene_path="<scene>", resolve=Path):
     """(n, 3, 3) deformation gradients of the ``[load]`` section of a scene."""
+    try:
+        return _build_path(load, dimension, scene_path, resolve)
+    except MemoryError:
+        raise SetupError(f"scene {scene_path}: [load] {load['path']}: its {count_steps(load, scene_path, resolve)} "
+                         f"load steps do not fit in memory; use fewer") from None
+
+
+def _build_path(load, dimension, scene_path, resolve):
     kind = load["path"]
     if kind == "table":
         return _table(resolve(load["table"]), dimension, scene_path)
@@ -43,10 +70,7 @@ def build_path(load, dimension, scene_path="<scene>", resolve=Path):
             for a in axes:
                 f[a, a] = 1 - load["compression"] * s
             comp.append(f)
-        i, j = (c - 1 for c in load["shear_component"])
-    if not (0 <= i < dimension and 0 <= j < dimension and i != j):
-        raise SetupError(f"scene {scene_path}: [load] shear_component must be two different axes "
-                         f"1..{dimension}, got {load['shear_component']}")
+        i, j = _shear_axes(load["shear_component"], dimension, scene_path)
     held = comp[-1]
     if kind == "sawtooth":
         n, amp = load["steps_per_ramp"], load["amplitude"]
@@ -67,24 +91,120 @@ def build_path(load, dimension, scene_path="<scene>", resolve=Path):
     return np.array(comp + shear)
 
 
+def _shear_axes(component, dimension, scene_path):
+    """0-based (i, j) of ``shear_component``: two different integers in 1..dimension."""
+    ok = (isinstance(component, (list, tuple)) and len(component) == 2
+          and all(isinstance(c, int) and not isinstance(c, bool) for c in component))
+    if ok:
+        i, j = (c - 1 for c in component)
+        ok = 0 <= i < dimension and 0 <= j < dimension and i != j
+    if not ok:
+        raise SetupError(f"scene {scene_path}: [load] shear_component must be two different axes "
+                         f"1..{dimension}, got {component}")
+    return i, j
+
+
 def _ramp(n):
     return np.arange(1, n + 1) / n
 
 
-def _table(path, dimension, scene_path):
+def read_table(path, scene_path="<scene>"):
+    """The rows of a ``[load] table`` file: (n, 9) finite numbers and the line number of each row.
+
+    Refuses, naming the file and the line: a file that cannot be read or is
+    not text, a line without exactly 9 numbers, a word that is not a number,
+    ``nan`` or ``inf``, and a table without rows.
+    """
+    where = f"scene {scene_path}: [load] table {path}"
     try:
-        rows = np.loadtxt(path, comments="#", ndmin=2)
+        raw = Path(path).read_bytes()
     except OSError as err:
-        raise SetupError(f"scene {scene_path}: [load] table {path}: {err}") from None
-    if rows.shape[1] != 9:
-        raise SetupError(f"scene {scene_path}: [load] table {path} needs 9 numbers per line "
-                         f"(F11 F12 ... F33), got {rows.shape[1]}")
+        raise SetupError(f"{where}: cannot read it ({err.strerror})") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = None
+    if text is None or "\0" in text:
+        raise SetupError(f"{where}: not a text file (it needs 9 numbers per line, F11 F12 ... F33)")
+    rows, lines = [], []
+    for number, line in enumerate(text.splitlines(), start=1):
+        words = line.split("#", 1)[0].split()
+        if not words:
+            continue
+        if len(words) != 9:
+            raise SetupError(f"{where} line {number}: needs 9 numbers per line (F11 F12 ... F33), "
+                             f"got {len(words)}")
+        try:
+            values = [float(w) for w in words]
+        except ValueError:
+            bad = next(w for w in words if not _is_float(w))
+            raise SetupError(f"{where} line {number}: {bad!r} is not a number") from None
+        if not all(math.isfinite(v) for v in values):
+            raise SetupError(f"{where} line {number}: F must be finite, got {' '.join(words)}")
+        rows.append(values)
+        lines.append(number)
+    if not rows:
+        raise SetupError(f"{where}: no rows (it needs 9 numbers per line, F11 F12 ... F33)")
+    return np.array(rows), lines
+
+
+def _is_float(word):
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True
+
+
+def _table(path, dimension, scene_path):
+    rows, lines = read_table(path, scene_path)
     fs = rows.reshape(-1, 3, 3)
     for n, f in enumerate(fs):
         if not np.linalg.det(f) > 0:
             raise SetupError(f"scene {scene_path}: [load] table {path} row {n + 1}: det F must be > 0, "
-                             f"got {np.linalg.det(f):.6g}")
+                             f"got {np.linalg.det(f):.6g} (line {lines[n]})")
         if dimension == 2 and (np.any(f[2, :2] != 0) or np.any(f[:2, 2] != 0) or f[2, 2] != 1):
             raise SetupError(f"scene {scene_path}: [load] table {path} row {n + 1}: in 2D F13, F23, "
-                             f"F31, F32 must be 0 and F33 = 1")
+                             f"F31, F32 must be 0 and F33 = 1 (line {lines[n]})")
     return fs
+
+
+def check_increments(path, load, scene_path="<scene>", resolve=Path):
+    """Hold every increment ``F_k F_(k-1)^-1`` of ``path`` (F = 1 first) to the stretch limit.
+
+    The limit is :func:`rvelab.stability.check_deformation`'s (principal
+    stretches within 0.5 and 2), which the drivers enforce; the message names
+    the load step and the ``[load]`` keys that set it. Returns the smallest and
+    largest principal stretch of any increment.
+    """
+    from rvelab.stability import check_deformation
+
+    if len(path) < 2:
+        return 1.0, 1.0
+    inc = path[1:] @ np.linalg.inv(path[:-1])
+    s = np.linalg.svd(inc, compute_uv=False)  # all steps at once; the first bad one is named below
+    bad = ~np.all(np.isfinite(inc), axis=(1, 2)) | ~(np.linalg.det(inc) > 0) | (s.min(axis=1) < 0.5) | (
+        s.max(axis=1) > 2.0)
+    for k in np.flatnonzero(bad)[:1] + 1:
+        where = f"scene {scene_path}: [load] load step {k} (the increment from step {k - 1})"
+        try:
+            check_deformation(inc[k - 1], where=where)
+        except StabilityError as err:
+            raise SetupError(f"{err}: {_step_keys(load, k)}") from None
+    return float(s.min()), float(s.max())
+
+
+def _step_keys(load, k):
+    """Which keys set load step ``k`` (1-based) of a path, and what to change."""
+    kind = load["path"]
+    if kind == "table":
+        return f"it is row {k} of [load] table {load['table']}; add rows in between"
+    nc = load["compression_steps"]
+    if k <= nc:
+        return (f"a compression step ([load] compression = {load['compression']:g} in "
+                f"compression_steps = {nc}); keep compression below 1 or raise compression_steps")
+    if kind == "sawtooth":
+        return (f"a shear step ([load] amplitude = {load['amplitude']:g} in steps_per_ramp = "
+                f"{load['steps_per_ramp']}); raise steps_per_ramp")
+    return (f"a shear step ([load] shear = {load['shear']:g} in shear_steps = {load['shear_steps']}); "
+            f"raise shear_steps")

@@ -177,6 +177,26 @@ def thermostat_fix_ids(kind, fix_id="thermo"):
             "csvr": [f"{fix_id}_csvr", f"{fix_id}_nve"], "none": [f"{fix_id}_nve"]}[kind]
 
 
+#: thermostats with a random stream: :func:`load_step_seed` restarts it every load step
+RESEEDED = ("langevin", "csvr")
+
+
+def load_step_seed(seed, k):
+    """The seed of a stochastic thermostat in load step ``k`` of a run with seed ``seed`` (1 .. 9e8).
+
+    LAMMPS writes no random-number state to a restart file, so a thermostat
+    created anew after ``read_restart`` would start its stream from the
+    scene's seed again. A scene run restarts the stream in every load step
+    from (seed, k), in the uninterrupted run and in a resumed one alike, so a
+    resume continues with the same random forces.
+    """
+    import hashlib
+
+    s = _seed(seed, "load_step_seed")
+    h = hashlib.sha256(f"rvelab load step {s} {int(k)}".encode()).digest()
+    return 1 + int.from_bytes(h[:8], "big") % _MAX_SEED
+
+
 def initial_velocity_command(temperature, seed, group="all"):
     """``velocity`` command drawing Gaussian velocities at ``temperature``.
 

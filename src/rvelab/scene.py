@@ -2,21 +2,31 @@
 to run, along which load path, and how each load step is relaxed or sampled.
 
 The schema is in ``doc/scenes.md``. Every section and key is checked against
-it: an unknown key, a wrong type or a value out of range is a
-:class:`~rvelab.errors.SetupError` that names the file, the section and the key.
+it: an unknown key, a wrong type, ``nan`` or ``inf``, a value out of its range
+(:data:`RULES`, one rule per key) or values that do not fit together is a
+:class:`~rvelab.errors.SetupError` that names the file, the section, the key,
+the value and what is allowed. :func:`load_scene` then runs
+:func:`rvelab.check.preflight` (files, load path, time step, size and run
+time) and keeps its plan on the scene.
 A scene lists only what it needs: a granular scene has ``[contact]`` and
 ``[relax]``, an atomistic one ``[potential]`` and either ``[md]`` or
 ``[static]``.
 """
 
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from rvelab.builders.thesis import CRYSTAL, GRANULAR
+from rvelab.check import preflight
 from rvelab.errors import SetupError
-from rvelab.fe2.scene import FE2_SCHEMA, FE2_SECTIONS
+from rvelab.fe2.scene import FE2_RULES, FE2_SCHEMA, FE2_SECTIONS
 from rvelab.fe2.scene import check as check_fe2
+from rvelab.scene_rules import (Rule, check_value, choice, count, filename, number, numbers, show, strings,
+                                text)
 from rvelab.schema import REQUIRED
+from rvelab.statistics import DRIFT_MIN_BLOCKS
 
 # section -> key -> (type or tuple of types, default or REQUIRED)
 SCHEMA = {
@@ -27,10 +37,12 @@ SCHEMA = {
         "units": (str, "lj"),
         "timestep": ((int, float), REQUIRED),
         "seed": (int, 1),
+        "max_hours": ((int, float), 24.0),  # refuse a run estimated to take longer (rvelab.check)
+        "max_memory_gb": ((int, float), None),  # ... or to need more memory (None: half of the machine's)
     },
     "build": {
         "setup": (str, ""),  # a thesis setup of rvelab.build (granular_setup / crystal_setup)
-        "builder": (str, ""),  # granular | fcc_cube | triangular_lattice
+        "builder": (str, ""),  # granular | fcc_cube
         "dimension": (int, 3),
         "particles": (int, 0),
         "radii": (list, []),
@@ -112,6 +124,115 @@ SCHEMA = {
 }
 SCHEMA.update(FE2_SCHEMA)
 
+#: LAMMPS's random number generators take 0 < seed <= 9e8
+MAX_SEED = 900_000_000
+#: the unit styles a scene may name (their pressure units: rvelab.lifecycle.STRESS_UNIT)
+UNIT_STYLES = ("lj", "metal", "real", "si")
+#: densest packings: discs (hexagonal, 0.907) and spheres (fcc, 0.740); the builder stays below 0.9 and 0.74
+MAX_PACKING = {2: 0.9, 3: 0.74}
+
+#: section -> key -> :class:`rvelab.scene_rules.Rule`: what a given value may be (every key of SCHEMA has one)
+RULES = {
+    "scene": {
+        "name": Rule(lambda v: bool(v.strip()) and not any(c in v for c in "/\\") and v not in (".", ".."),
+                     "a non-empty name without '/' (it names the result file)"),
+        "kind": choice("granular", "atomistic", "fe2"),
+        "description": text(),
+        "units": choice(*UNIT_STYLES),
+        "timestep": number(gt=0),
+        "seed": Rule(lambda v: 1 <= v <= MAX_SEED, f"an integer from 1 to {MAX_SEED}",
+                     "the seed of the packing and of LAMMPS's random numbers"),
+        "max_hours": number(gt=0, why="the longest estimated run time accepted"),
+        "max_memory_gb": number(gt=0, why="the most estimated memory accepted"),
+    },
+    "build": {
+        "setup": choice(*GRANULAR, *CRYSTAL),
+        "builder": choice("granular", "fcc_cube"),
+        "dimension": choice(2, 3),
+        "particles": count(2, "particles in the periodic cell"),
+        "radii": Rule(lambda v: (len(v) == 2 and all(isinstance(r, (int, float)) and not isinstance(r, bool)
+                                                    for r in v) and 0 < v[0] <= v[1]),
+                      "[r_min, r_max] with 0 < r_min <= r_max"),
+        "packing_fraction": number(gt=0, lt=1),
+        "shape": choice("cell", "circle"),
+        "density": number(gt=0),
+        "cells": count(1, "unit cells per edge"),
+        "lattice_constant": number(gt=0),
+        "mass": number(gt=0),
+        "data": filename(),
+        "frame": filename(),
+    },
+    "contact": {
+        "model": choice("hertz", "hooke"),
+        "youngs_modulus": number(ge=0),
+        "poisson": number(ge=0, lt=0.5, why="Poisson's ratio"),
+        "normal_stiffness": number(ge=0),
+        "tangential_stiffness": number(ge=0),
+        "friction_angle": number(ge=0, lt=90, why="degrees"),
+        "normal_damping": number(ge=0),
+        "tangential_damping": number(ge=0),
+    },
+    "potential": {
+        "style": choice("eam/alloy", "morse", "lj/cut"),
+        "file": filename(),
+        "elements": strings(1),
+        "coeffs": numbers((2, 3), gt=0),
+        "cutoff": number(gt=0),
+    },
+    "constraints": {
+        "run": Rule(lambda v: bool(v) and all(c in ("D", "P", "S") for c in v) and len(set(v)) == len(v),
+                    "a list of distinct constraints among D, P, S"),
+        "penalty_D": numbers((1, 2), gt=0, allowed="[eps_f] or [eps_f, eps_c] with numbers > 0"),
+        "penalty_P": numbers((1, 2), gt=0, allowed="[eps_f] or [eps_f, eps_c] with numbers > 0"),
+        "penalty_S": numbers((1,), gt=0, allowed="[eps_f] with eps_f > 0 (S has no rotation penalty)"),
+        "rotate_D": choice("fixed", "macro", "free"),
+        "inertia": Rule(lambda v: True, "true or false"),
+    },
+    "load": {
+        "path": choice("compression_shear", "triaxial_shear", "sawtooth", "table"),
+        "compression": number(ge=0, lt=1, why="F11 goes to 1 - compression"),
+        "compression_steps": count(1),
+        "shear": number(),
+        "shear_steps": count(1),
+        "shear_component": Rule(lambda v: (len(v) == 2 and all(isinstance(c, int) and not isinstance(c, bool)
+                                                              and 1 <= c <= 3 for c in v) and v[0] != v[1]),
+                                "two different axes [i, j] in 1..3", "simple shear F_ij"),
+        "amplitude": number(),
+        "cycles": count(1),
+        "steps_per_ramp": count(1),
+        "table": filename(),
+    },
+    "relax": {
+        "method": choice("thesis", "cundall"),
+        "tol": number(gt=0, lt=1),
+        "max_steps": count(1),
+        "chunk": count(1),
+        "alpha_g0": number(ge=0, why="the thesis schedule's initial damping"),
+        "n_r0": count(0, "steps at alpha_g0 before the damping grows"),
+        "alpha_bar": number(gt=0, why="alpha_g grows as (n - n_r0)^2 / alpha_bar"),
+        "cundall": number(ge=0, lt=1, why="Cundall's damping coefficient: 0 none, 1 would stop every motion"),
+    },
+    "md": {
+        "temperature": number(ge=0),
+        "thermostat": choice("langevin", "nose-hoover", "none"),
+        "damp": number(gt=0, why="the thermostat's relaxation time"),
+        "equilibration": count(0),
+        "relax_steps": count(0),
+        "average_steps": count(1),
+        "sample_every": count(1),
+    },
+    "static": {
+        "etol": number(ge=0, lt=1),
+        "ftol": number(ge=0),
+        "max_iterations": count(1),
+    },
+    "output": {
+        "dump_every": count(0, "0: no trajectory dump"),
+        "rve_snapshots": count(0),
+    },
+}
+RULES.update(FE2_RULES)
+
 KIND_SECTIONS = {
     "granular": {"required": {"scene", "build", "contact", "constraints", "load", "relax"},
                  "allowed": {"output"}},
@@ -128,6 +249,7 @@ class Scene:
     path: Path
     text: str
     sections: dict
+    plan: object = None  # rvelab.check.Plan: what the run would do and its estimate (load_scene)
 
     def __getitem__(self, section):
         return self.sections[section]
@@ -154,7 +276,13 @@ def _fail(path, msg):
 
 
 def load_scene(path):
-    """Read and validate a scene file."""
+    """Read and validate a scene file, then run every check of :func:`rvelab.check.preflight` on it.
+
+    The values are checked against :data:`SCHEMA` and :data:`RULES`
+    (:func:`validate`), then the files the scene names, its load path, its time
+    step and its estimated size and run time; the returned scene's ``plan`` says
+    what its run would do. Nothing is computed and LAMMPS is not started.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -164,7 +292,9 @@ def load_scene(path):
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         _fail(path, f"not valid TOML: {err}")
-    return validate(raw, path, text)
+    scene = validate(raw, path, text)
+    scene.plan = preflight(scene)
+    return scene
 
 
 def validate(raw, path="<scene>", text=""):
@@ -203,10 +333,23 @@ def validate(raw, path="<scene>", text=""):
                 _fail(path, f"[{name}] {key} must be {_type_names(types)}, got {value!r}")
             if not isinstance(value, types):
                 _fail(path, f"[{name}] {key} must be {_type_names(types)}, got {value!r}")
+            _check_finite(name, key, value, path)
             out[key] = value
         sections[name] = out
     _check_values(sections, path)
+    for name, given in raw.items():
+        for key, value in given.items():
+            check_value(RULES[name][key], name, key, value, lambda msg: _fail(path, msg))
+    _check_combinations(sections, raw, path)
     return Scene(path=Path(path), text=text, sections=sections)
+
+
+def _check_finite(section, key, value, path):
+    """No nan or inf (TOML has them), also inside lists."""
+    items = value if isinstance(value, list) else [value]
+    if any(isinstance(v, float) and not math.isfinite(v) for v in items):
+        what = "finite numbers" if isinstance(value, list) else "a finite number"
+        _fail(path, f"[{section}] {key} must be {what}, got {show(value)}")
 
 
 def _as_tuple(types):
@@ -256,6 +399,123 @@ def _check_values(s, path):
     if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "table"):
         _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth or table, "
                     f"got {s['load']['path']!r}")
+
+
+def _setup_dimension(name):
+    """The dimension of a thesis setup of rvelab.build."""
+    if name in GRANULAR:
+        return GRANULAR[name]["packing"]["dimension"]
+    return 3 if CRYSTAL[name]["builder"] == "fcc_cube" else 2
+
+
+def _check_combinations(s, raw, path):
+    """Values that are only right or wrong together: what a kind, a builder, a contact law or a path needs."""
+    def fail(msg):
+        _fail(path, msg)
+
+    def given(section, key):
+        return key in raw.get(section, {})
+
+    sc, b, kind = s["scene"], s["build"], s["scene"]["kind"]
+    # -- the unit style against the model
+    if kind == "granular" and sc["units"] != "lj":
+        fail(f"[scene] units: a granular scene uses lj units (its contact laws, builders and stresses are "
+             f"written for them), got {sc['units']!r}")
+    if "potential" in s and s["potential"]["style"] == "eam/alloy" and sc["units"] != "metal":
+        fail(f"[scene] units: an eam/alloy potential file is in metal units (eV, Angstrom), "
+             f"got {sc['units']!r}")
+    # -- the RVE
+    sources = [k for k in ("setup", "builder", "data") if b[k]]
+    if len(sources) > 1:
+        fail(f"[build] gives {' and '.join(sources)}: give one of setup, builder, or data + frame")
+    dim = None
+    if b["setup"]:
+        granular_setup = b["setup"] in GRANULAR
+        if (kind == "atomistic") == granular_setup:
+            other = [n for n in (CRYSTAL if kind == "atomistic" else GRANULAR)]
+            fail(f"[build] setup {b['setup']!r} is a {'granular' if granular_setup else 'crystal'} setup; "
+                 f"a {kind} scene takes one of {', '.join(other)}")
+        dim = _setup_dimension(b["setup"])
+    if b["builder"]:
+        if (kind == "atomistic") != (b["builder"] == "fcc_cube"):
+            fail(f"[build] builder {b['builder']!r} does not build the RVE of a {kind} scene "
+                 f"(granular: builder = \"granular\"; atomistic: builder = \"fcc_cube\")")
+        if b["builder"] == "granular":
+            dim = b["dimension"]
+            for key in ("particles", "radii", "packing_fraction"):
+                if not given("build", key):
+                    fail(f"[build] builder granular needs '{key}'")
+            if b["packing_fraction"] >= MAX_PACKING[dim]:
+                fail(f"[build] packing_fraction must be in (0, {MAX_PACKING[dim]}) for "
+                     f"{'discs' if dim == 2 else 'spheres'} (denser than the densest packing, the builder "
+                     f"jams before it), got {b['packing_fraction']}")
+            if b["shape"] == "circle" and dim != 2:
+                fail(f"[build] shape 'circle' is a 2D RVE, but dimension is {dim}")
+        else:
+            dim = 3
+            for key in ("cells", "lattice_constant"):
+                if not given("build", key):
+                    fail(f"[build] builder fcc_cube needs '{key}'")
+    if (b["setup"] in GRANULAR and GRANULAR[b["setup"]]["rve"]["shape"] == "circle" and "constraints" in s
+            and "P" in s["constraints"]["run"]):
+        fail(f"[constraints] run: P needs a periodic frame, but [build] setup {b['setup']!r} is a circular "
+             f"RVE (D and S only)")
+    # -- contacts
+    if "contact" in s:
+        c = s["contact"]
+        if c["model"] == "hertz":
+            if (c["youngs_modulus"] > 0) == (c["normal_stiffness"] > 0):
+                fail(f"[contact] hertz takes either youngs_modulus E > 0 (LAMMPS hertz/material) or "
+                     f"normal_stiffness c_p > 0 (the thesis's law), not both and not neither; got "
+                     f"youngs_modulus = {c['youngs_modulus']}, normal_stiffness = {c['normal_stiffness']}")
+            if c["normal_stiffness"] > 0 and not c["tangential_stiffness"] > 0:
+                fail(f"[contact] hertz with normal_stiffness c_p needs tangential_stiffness c_t > 0, "
+                     f"got {c['tangential_stiffness']}")
+            if c["youngs_modulus"] > 0 and not c["normal_damping"] <= 1:
+                fail(f"[contact] normal_damping of hertz with youngs_modulus (damping tsuji: a coefficient "
+                     f"of restitution) must be in [0, 1], got {c['normal_damping']}")
+        elif not (c["normal_stiffness"] > 0 and c["tangential_stiffness"] > 0):
+            fail(f"[contact] hooke needs normal_stiffness and tangential_stiffness > 0, got "
+                 f"{c['normal_stiffness']} and {c['tangential_stiffness']}")
+    if "potential" in s:
+        p = s["potential"]
+        if p["style"] == "eam/alloy" and not p["elements"]:
+            fail("[potential] eam/alloy needs 'elements' (e.g. [\"Cu\"])")
+        if p["style"] in ("morse", "lj/cut"):
+            need = {"morse": "3 numbers D0 alpha r0", "lj/cut": "2 numbers epsilon sigma"}[p["style"]]
+            if len(p["coeffs"]) != {"morse": 3, "lj/cut": 2}[p["style"]]:
+                fail(f"[potential] {p['style']} needs coeffs ({need}), got {p['coeffs']}")
+            if not given("potential", "cutoff"):
+                fail(f"[potential] {p['style']} needs a cutoff > 0")
+    # -- the load path
+    if "load" in s:
+        ld = s["load"]
+        need = {"compression_shear": ("compression_steps", "shear_steps"),
+                "triaxial_shear": ("compression_steps", "shear_steps"),
+                "sawtooth": ("compression_steps", "cycles", "steps_per_ramp"), "table": ("table",)}[ld["path"]]
+        for key in need:
+            if not given("load", key):
+                fail(f"[load] path {ld['path']} needs '{key}'")
+        i, j = ld["shear_component"]
+        if dim is not None and ld["path"] in ("compression_shear", "sawtooth") and max(i, j) > dim:
+            fail(f"[load] shear_component must be two different axes 1..{dim} (the RVE is {dim}D), "
+                 f"got {ld['shear_component']}")
+    # -- relaxation and sampling
+    if "relax" in s and s["relax"]["max_steps"] < s["relax"]["chunk"]:
+        r = s["relax"]
+        fail(f"[relax] max_steps must be >= chunk = {r['chunk']} (E_kin is checked every chunk steps), "
+             f"got {r['max_steps']}")
+    if "md" in s:
+        md = s["md"]
+        if md["thermostat"] == "nose-hoover" and not md["temperature"] > 0:
+            fail(f"[md] temperature must be > 0 for the nose-hoover thermostat, got {md['temperature']}")
+        if md["thermostat"] != "none" and not md["damp"] > sc["timestep"]:
+            fail(f"[md] damp (the thermostat's relaxation time) must be longer than [scene] timestep = "
+                 f"{sc['timestep']}, got {md['damp']}")
+        every, avg = md["sample_every"], md["average_steps"]
+        if avg % every or avg // every < DRIFT_MIN_BLOCKS:
+            fail(f"[md] average_steps must be a multiple of sample_every = {every} holding at least "
+                 f"{DRIFT_MIN_BLOCKS} samples (for the error bars), got {avg}")
 
 
 def _check_fe2(s, path):

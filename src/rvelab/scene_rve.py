@@ -98,6 +98,8 @@ def scene_rve(scene, c, data, frame, work, done=0):
                     units=sc["units"], granular=granular, interactions=interactions, timestep=sc["timestep"],
                     penalty=cons[f"penalty_{c}"], fix_options=" ".join(options), relax_free=relax_free,
                     reference_frame=reference, fix_id=FIX, where=f"scene {scene.name}, {c}")
+    if cons[f"penalty_{c}"]:
+        _check_penalty(rve, scene, c)
     tail = []
     if granular:
         tail += ["compute rvelab_contacts all contact/atom",
@@ -110,6 +112,18 @@ def scene_rve(scene, c, data, frame, work, done=0):
                  "dump_modify rvelab_dump append yes"]
     rve.command(tail)
     return rve
+
+
+def _check_penalty(rve, scene, c):
+    """A scene's own penalty must be stable at its time step: refused before LAMMPS runs, naming the keys."""
+    from rvelab.errors import StabilityError
+
+    try:
+        rve.check_stability()
+    except StabilityError as err:
+        rve.close()
+        raise SetupError(f"scene {scene.path}: [constraints] penalty_{c} = {scene['constraints'][f'penalty_{c}']} "
+                         f"is unstable at [scene] timestep = {scene['scene']['timestep']}: {err}") from None
 
 
 def _mean_radius(lmp):

@@ -8,15 +8,16 @@ checks a prescribed F before it is handed to a fix.
 When to use what
 ----------------
 * :func:`check_deformation` refuses an F that no RVE can be driven to in one
-  affine step; :class:`rvelab.validate.crystal_rve.CrystalRVE` calls it before
-  every relaxation, and a driver of its own should too.
-* The Hertz functions are public utilities for *choosing* the time step of a
-  granular scene (``[scene] timestep`` with ``[contact] model = "hertz"``,
-  ``doc/scenes.md``) or of a hand-written deck. Nothing in rvelab calls them:
-  the scene driver does not check the contact time step (the stiffness of a
-  Hertz contact depends on overlaps and impact speeds that are known only
-  while the packing runs), and the fixes' stability guard covers only their
-  penalty modes. Use :func:`check_timestep` with :func:`hertz_stiffness` at
+  affine step; the scene checks hold every load-path increment to it
+  (:func:`rvelab.loadpath.check_increments`), and
+  :class:`rvelab.validate.crystal_rve.CrystalRVE` calls it before every
+  relaxation; a driver of its own should too.
+* The Hertz functions choose the time step of a granular scene: the scene
+  checks (:mod:`rvelab.check`) refuse ``[scene] timestep`` above the critical
+  step of a Hertz contact of the smallest particles at an overlap of 2 % of
+  their radius, a quasi-static bound (impacts and larger overlaps are known
+  only while the packing runs; the fixes' stability guard covers only their
+  penalty modes). For a hand-written deck use :func:`check_timestep` with :func:`hertz_stiffness` at
   the largest overlap you expect for a quasi-static packing, and
   :func:`check_hertz_timestep` (or :func:`hertz_critical_timestep`) with the
   largest relative speed for impacts; take ``E*``, ``R*`` and ``m*`` of the

@@ -5,6 +5,7 @@ micro relaxation ([micro]), the macro problem ([macro]) and the coupling
 scheme ([coupling], optional). Missing optional sections get their defaults.
 """
 
+from rvelab.scene_rules import choice, count, number, numbers
 from rvelab.schema import REQUIRED
 
 PROBLEMS = ("patch", "square", "biaxial")
@@ -48,6 +49,46 @@ FE2_SCHEMA = {
     },
 }
 
+#: section -> key -> rvelab.scene_rules.Rule of the FE² sections, merged into :data:`rvelab.scene.RULES`
+FE2_RULES = {
+    "micro": {
+        "jam_strain": number(ge=0, lt=0.5),
+        "alpha": number(ge=0, why="fix rve/relax damping"),
+        "tol": number(gt=0, lt=1),
+        "chunk": count(1),
+        "max_steps": count(1),
+        "penalty": numbers((1, 2), gt=0, allowed="[eps_f] or [eps_f, eps_c] with numbers > 0"),
+        "rves_per_instance": count(1),
+        "max_outside": number(gt=0, le=1, why="the fraction of an RVE's particles that may lie outside its "
+                                              "frame box"),
+    },
+    "macro": {
+        "problem": choice(*PROBLEMS),
+        "width": number(gt=0),
+        "height": number(gt=0),
+        "nx": count(1),
+        "ny": count(1),
+        "element": choice("P1", "P2"),
+        "F": numbers((4,), allowed="[F11, F12, F21, F22] (four numbers)"),
+        "displacement": number(why="of the top nodes, negative: down"),
+        "pressure": number(ge=0, why="confining, positive: compressive; a cohesionless packing carries no "
+                                     "tension"),
+        "load_steps": count(1),
+        "pressure_steps": count(0),
+        "density": number(gt=0),
+        "alpha0": number(ge=0),
+        "dt_max": number(gt=0),
+        "tol": number(gt=0, lt=1),
+        "min_iterations": count(0),
+        "max_iterations": count(1),
+        "damping": choice("underwood", "thesis"),
+    },
+    "coupling": {
+        "scheme": choice(*SCHEMES),
+        "micro_steps": count(1),
+    },
+}
+
 #: the sections of an FE² scene; ``defaults`` are filled in when absent
 FE2_SECTIONS = {"required": ("scene", "build", "contact", "micro", "macro"), "allowed": ("coupling", "output"),
                 "defaults": ("coupling", "output")}
@@ -62,6 +103,13 @@ def check(s, fail):
     if not (b["builder"] == "granular" or b["setup"] or b["data"]):
         fail("[build] an FE² scene needs a granular RVE: builder = \"granular\", a 2D granular setup, "
              "or data + frame")
+    if b["setup"]:
+        from rvelab.builders.thesis import GRANULAR
+
+        fit = [n for n, g in GRANULAR.items() if g["packing"]["dimension"] == 2 and g["rve"]["shape"] == "cell"]
+        if b["setup"] not in fit:
+            fail(f"[build] setup: an FE² RVE is a periodic 2D granular cell, one of {', '.join(fit)}; "
+                 f"got {b['setup']!r}")
     if b["builder"] == "granular" and b["dimension"] != 2:
         fail(f"[build] dimension: the FE² macro scale is plane strain, so the RVE must be 2D, "
              f"got {b['dimension']}")
@@ -88,6 +136,16 @@ def check(s, fail):
     if m["problem"] != "patch" and m["F"]:
         fail(f"[macro] F applies to the patch test only (problem {m['problem']!r} is driven "
              f"by displacement and pressure)")
+    if m["problem"] == "patch" and len(m["F"]) == 4 and all(isinstance(x, (int, float)) for x in m["F"]):
+        f11, f12, f21, f22 = m["F"]
+        if not f11 * f22 - f12 * f21 > 0:
+            fail(f"[macro] F = {m['F']}: det F must be > 0, got {f11 * f22 - f12 * f21:.6g}")
+    if m["problem"] != "patch" and not abs(m["displacement"]) < m["height"]:
+        fail(f"[macro] displacement must be smaller in magnitude than height = {m['height']} (the top "
+             f"would pass the bottom), got {m['displacement']}")
+    if m["min_iterations"] > m["max_iterations"]:
+        fail(f"[macro] min_iterations must be <= max_iterations = {m['max_iterations']}, "
+             f"got {m['min_iterations']}")
     if m["pressure_steps"] < 0 or m["pressure_steps"] > m["load_steps"]:
         fail(f"[macro] pressure_steps must be in [0, load_steps = {m['load_steps']}], got {m['pressure_steps']}")
     if not 0 <= mi["jam_strain"] < 0.5:

@@ -31,7 +31,7 @@ from rvelab.fe2.comm import self_communicator, world
 from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
 from rvelab.fe2.farm import MicroSettings, RVEFarm
 from rvelab.fe2.problems import make_problem
-from rvelab.lifecycle import result_attributes, run_lifecycle
+from rvelab.lifecycle import check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
 
 GROUP = "fe2"
 
@@ -46,24 +46,44 @@ def micro_settings(scene, mean_radius):
                          penalty=tuple(m["penalty"]))
 
 
-def run_fe2(scene, out, resume=False, progress=print, comm=None):
-    """Run the FE² scene ``scene`` into the HDF5 file ``out``; returns ``out``."""
+def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=False):
+    """Run the FE² scene ``scene`` into the HDF5 file ``out``; returns ``out``.
+
+    Under MPI, an error on one rank ends every rank (MPI_Abort) after the rank
+    has said what went wrong, instead of leaving the others waiting in a
+    collective call; the result file holds the completed load steps.
+    """
     require("skfem", "FE² (scikit-fem)", "fe2")  # before any folder, mesh or RVE
     comm = comm or world()
     say = progress if comm.rank == 0 else (lambda *a, **k: None)
     run = None
-    with run_lifecycle(scene, out, resume, rank=comm.rank, barrier=comm.barrier) as paths:
-        try:
-            run = FE2Run(scene, paths.out, paths.work, comm, resume, say)
-            run.run()
-        finally:
-            if run is not None:
-                run.close()
+    try:
+        with run_lifecycle(scene, out, resume, rank=comm.rank, barrier=comm.barrier,
+                           allow_changes=allow_changes) as paths:
+            try:
+                run = FE2Run(scene, paths.out, paths.work, comm, resume, say, paths)
+                run.run()
+            finally:
+                if run is not None:
+                    run.close()
+    except Exception as err:
+        abort_others(comm, err)
+        raise
     return out
 
 
+def abort_others(comm, err):
+    """On several ranks: say which rank failed and why, then end all ranks (no rank left waiting)."""
+    if comm.size <= 1:
+        return
+    import sys
+
+    print(f"rvelab: rank {comm.rank} of {comm.size}: {err}; ending every rank", file=sys.stderr, flush=True)
+    comm.Abort(1)
+
+
 class FE2Run:
-    def __init__(self, scene, out, work, comm, resume, say):
+    def __init__(self, scene, out, work, comm, resume, say, paths=None):
         self.scene, self.out, self.work, self.comm, self.say = scene, out, work, comm, say
         m, c = scene["macro"], scene["coupling"]
         self.macro, self.scheme, self.micro_steps = m, c["scheme"], c["micro_steps"]
@@ -91,8 +111,11 @@ class FE2Run:
             self.res = ResultFile(out, self._attributes(ref), resume=resume)
             if resume:
                 self.res.truncate(GROUP, checkpoint["step"] + 1)
+                if paths is not None:
+                    record_resumed_scene(self.res, scene, paths)
             else:
-                self._write_static(ref)
+                with self.res.step():
+                    self._write_static(ref)
         if checkpoint is None:
             self.state = self.dr.initial_state(mesh.ndofs)
             self.first = 0
@@ -187,6 +210,7 @@ class FE2Run:
         micro_total, micro_max, micro_ok = 0, np.zeros(self.mesh.npoints), True
         converged, ratio = False, 1.0
         for it in range(1, m["max_iterations"] + 1):
+            check_interrupt()
             F = self.mesh.deformation_gradients(s.d)
             check_deformation(F, self.mesh.per_element,
                               f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
@@ -245,8 +269,9 @@ class FE2Run:
             record.update(measures)
             if positions is not None:
                 record["rve_positions"] = positions
-            self.res.append(GROUP, record)
-            self._write_checkpoint(k, blobs)
+            with self.res.step() as h5:  # the step's record and its checkpoint, or neither
+                self.res.append(GROUP, record)
+                self._write_checkpoint(h5, k, blobs)
             self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
                      f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro}  "
                      f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
@@ -254,9 +279,9 @@ class FE2Run:
                             self.mesh.per_element, f"scene {self.scene.name}, load step {k}")
 
     # -- checkpoints ----------------------------------------------------------------
-    def _write_checkpoint(self, k, blobs):
+    def _write_checkpoint(self, h5, k, blobs):
+        """The state after load step ``k`` into ``h5`` (the open step of the result file)."""
         s = self.state
-        h5 = self.res.h5
         if "checkpoint" in h5:
             del h5["checkpoint"]
         g = h5.create_group("checkpoint")
@@ -266,7 +291,6 @@ class FE2Run:
                        instances=len(blobs))
         for i, blob in enumerate(blobs):
             g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
-        h5.flush()
 
     def _read_checkpoint(self):
         ck = None

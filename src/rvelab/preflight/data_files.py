@@ -1,0 +1,100 @@
+"""What the preflight reads of a scene's ``[build] data`` and ``frame`` files.
+
+The frame file (its links and area vectors against ``[constraints] run``) and
+of the LAMMPS data file only what the checks need: the atom count, masses and
+radii; LAMMPS reads the file itself later and names its errors.
+"""
+
+import numpy as np
+
+from rvelab.errors import SetupError
+
+
+def data_files_summary(scene, parts, fail):
+    """Dimension, atom count and description of a scene's ``[build] data`` + ``frame`` (masses into parts)."""
+    from rvelab.frame import Frame
+
+    b = scene["build"]
+    data, frame = scene.resolve(b["data"]), scene.resolve(b["frame"])
+    for key, f in (("data", data), ("frame", frame)):
+        if not f.is_file():
+            fail(f"[build] {key} file {f} not found")
+    try:
+        fr = Frame.read(frame)
+    except SetupError as err:
+        fail(f"[build] frame: {err}")
+    runs = scene["constraints"]["run"] if scene.has("constraints") else ["P"]
+    if "P" in runs and not len(fr.links):
+        fail(f"[constraints] run: P needs a frame with periodic links, but [build] frame {frame} has none")
+    if "S" in runs and fr.area is None:
+        fail(f"[constraints] run: S needs the area vectors of the frame atoms, but [build] frame {frame} "
+             f"has none (columns Ax Ay Az of 'Frame Atoms')")
+    natoms, masses, radii, by_tag = _read_data_summary(data, fail)
+    parts.frame = fr
+    if by_tag and all(int(t) in by_tag for t in fr.tags):
+        parts.frame_masses = np.array([by_tag[int(t)] for t in fr.tags])
+    if radii is not None and len(radii):
+        parts.r_min, parts.r_mean = float(radii.min()), float(radii.mean())
+    if masses is not None and len(masses):
+        parts.m_min, parts.m_max = float(masses.min()), float(masses.max())
+    return fr.dimension, natoms, f"data {data} and frame {frame} ({len(fr.tags)} frame atoms)"
+
+
+def _read_data_summary(path, fail):
+    """Atom count, masses, radii (granular) and tag -> mass of a LAMMPS data file.
+
+    Only what the checks need: the ``N atoms`` header line (required), the
+    ``Masses`` section and the ``Atoms`` rows (``atom_style sphere``: ``id type
+    diameter density x y z``; ``atomic``: ``id type x y z``). What cannot be
+    read is None; LAMMPS reads the file itself later and names its errors.
+    """
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        lines = raw.decode("utf-8").splitlines()
+    except OSError as err:
+        fail(f"[build] data file {path}: cannot read it ({err.strerror})")
+    except UnicodeDecodeError:
+        fail(f"[build] data file {path}: not a text file (a LAMMPS data file is text)")
+    natoms = None
+    for line in lines[1:]:
+        words = line.split("#", 1)[0].split()
+        if len(words) == 2 and words[1] == "atoms":
+            try:
+                natoms = int(words[0])
+            except ValueError:
+                break
+            break
+        if words and words[0] in ("Atoms", "Masses", "Velocities"):
+            break
+    if natoms is None or natoms < 1:
+        fail(f"[build] data file {path}: no 'N atoms' line (N >= 1) in its header: not a LAMMPS data file")
+    masses, radii, by_tag = None, None, None
+    try:
+        section, style, type_mass, sphere, atomic = None, "", {}, [], []
+        for line in lines[1:]:
+            words = line.split("#", 1)[0].split()
+            if not words:
+                continue
+            if words[0] in ("Atoms", "Masses", "Velocities", "Bonds", "Angles"):
+                section = words[0]
+                if section == "Atoms":
+                    style = (line.split("#", 1)[1].split() or [""])[0] if "#" in line else ""
+                continue
+            if section == "Masses":
+                type_mass[int(words[0])] = float(words[1])
+            elif section == "Atoms" and (style == "sphere" or (not style and len(words) >= 7)):
+                sphere.append((int(words[0]), float(words[2]), float(words[3])))
+            elif section == "Atoms" and style in ("", "atomic"):
+                atomic.append((int(words[0]), int(words[1])))
+        if sphere:
+            tags, diameter, density = (np.array(c) for c in zip(*sphere))
+            radii = 0.5 * diameter
+            masses = density * 4 / 3 * np.pi * radii ** 3
+            by_tag = dict(zip(tags.tolist(), masses.tolist()))
+        elif type_mass:
+            masses = np.array(list(type_mass.values()))
+            by_tag = {tag: type_mass[t] for tag, t in atomic}
+    except (ValueError, IndexError, KeyError):
+        masses, radii, by_tag = None, None, None  # LAMMPS will say what is wrong with the file
+    return natoms, masses, radii, by_tag

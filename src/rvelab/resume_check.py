@@ -1,0 +1,102 @@
+"""``--resume`` checks what it resumes: the scene (and code) that wrote the file against today's.
+
+The result file stores the scene's full text, its SHA-256 and the versions
+of rvelab and LAMMPS (:func:`rvelab.lifecycle.result_attributes`). A resume
+compares the stored scene with the given one key by key, after validation
+(so comments, layout and defaults written out make no difference):
+
+* ``[scene] description``, ``max_hours`` and ``max_memory_gb`` may always change;
+* with ``allow_changes``: ``[output]`` keys, the versions, and a ``[load]``
+  path whose completed load steps are unchanged (steps appended at the end);
+* anything else is refused with the keys that differ.
+"""
+
+import hashlib
+import tomllib
+
+import numpy as np
+
+from rvelab.errors import SetupError
+
+#: keys that cannot alter a completed step
+ALWAYS = {("scene", "description"), ("scene", "max_hours"), ("scene", "max_memory_gb")}
+#: sections whose keys may change with allow_changes
+HARMLESS_SECTIONS = {"output"}
+
+
+def scene_hash(text):
+    """SHA-256 of a scene's text."""
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _flat(sections):
+    return {(name, key): value for name, keys in sections.items() for key, value in keys.items()}
+
+
+def differences(old, new):
+    """``[(section, key, old value, new value)]`` between two validated scenes' sections."""
+    a, b = _flat(old), _flat(new)
+    missing = object()
+    return [(s, k, a.get((s, k), missing), b.get((s, k), missing)) for s, k in sorted(set(a) | set(b))
+            if a.get((s, k), missing) != b.get((s, k), missing)]
+
+
+def _show(value):
+    return "(absent)" if not isinstance(value, (int, float, str, list, bool)) else repr(value)
+
+
+def _completed_path_unchanged(old_scene, new_scene, rows):
+    """The first ``rows`` F of both scenes' load paths are identical (only steps appended)."""
+    from rvelab.loadpath import build_path
+
+    dim = new_scene["build"]["dimension"] if new_scene["build"]["builder"] == "granular" else 3
+    try:
+        a = build_path(old_scene["load"], dim, old_scene.path, old_scene.resolve)
+        b = build_path(new_scene["load"], dim, new_scene.path, new_scene.resolve)
+    except SetupError:
+        return False
+    done = max(rows - 1, 0)  # row 0 is the reference F = 1
+    return len(b) >= done and np.array_equal(a[:done], b[:done])
+
+
+def check_resume(scene, attrs, rows, allow_changes=False):
+    """Refuse resuming a file written by another scene (or code version), naming what differs.
+
+    ``attrs`` are the result file's attributes, ``rows`` the most steps any of
+    its groups completed. Returns the differences that were allowed.
+    """
+    from rvelab.scene import validate
+
+    text = attrs.get("scene")
+    if not isinstance(text, str) or not text:
+        raise SetupError(f"--resume: the result file records no scene; it was not written by 'rvelab run' "
+                         f"of scene {scene.path}")
+    try:
+        old = validate(tomllib.loads(text), scene.path, text)
+    except (SetupError, tomllib.TOMLDecodeError) as err:
+        raise SetupError(f"--resume: the scene stored in the result file is not valid today ({err}); "
+                         f"start the run anew") from None
+    refused, allowed = [], []
+    for s, k, a, b in differences(old.sections, scene.sections):
+        if (s, k) in ALWAYS:
+            allowed.append((s, k, a, b))
+        elif allow_changes and (s in HARMLESS_SECTIONS
+                                or (s == "load" and scene.kind != "fe2"
+                                    and _completed_path_unchanged(old, scene, rows))):
+            allowed.append((s, k, a, b))
+        else:
+            refused.append((s, k, a, b))
+    import rvelab
+
+    versions = [(key, attrs.get(key), now) for key, now in (("rvelab_version", rvelab.__version__),)
+                if attrs.get(key) not in (None, now)]
+    if versions and not allow_changes:
+        refused += [("code", key, a, b) for key, a, b in versions]
+    if refused:
+        lines = "; ".join(f"[{s}] {k}: {_show(a)} in the file, {_show(b)} now" for s, k, a, b in refused)
+        hint = ("" if allow_changes else
+                " (--allow-changes accepts changes that cannot alter completed steps: [output] keys, load "
+                "steps appended at the end of the path, another code version)")
+        raise SetupError(f"--resume: scene {scene.path} differs from the one that wrote the result file: "
+                         f"{lines}. Resume with the scene as it was, or start anew without --resume{hint}")
+    return allowed
