@@ -4,6 +4,8 @@
 
 #include "fix_rve.h"
 
+#include "rve_inertia.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "domain.h"
@@ -200,6 +202,7 @@ void FixRVE::construct(int narg, char **arg)
   restart_peratom = 1;
 
   FixRVE::grow_arrays(atom->nmax);
+  own_orientation = atom->quat_flag;
   assign_atoms();
   check_frame_atoms();
   check_frame_at_creation();
@@ -352,6 +355,8 @@ void FixRVE::assign_atoms()
     set_arrays(i);
     if (!(mask[i] & groupbit)) continue;
     unwrapped(i, state[i]);
+    if (own_orientation)
+      for (int c = 0; c < 4; c++) state[i][RW + c] = atom->quat[i][c];
     const int k = frame.rve_of_tag(tag[i]);
     if (k < 0) {
       if (!orphan) orphan = tag[i];
@@ -561,25 +566,29 @@ void FixRVE::check_stability(const std::vector<Mode> &modes)
 
 void FixRVE::gather_reference()
 {
-  const int w = 5;
+  const int w = 6;
   std::vector<double> buf(w * nframe, 0.0), all(w * nframe);
+  double *const *ab = RVEInertia::semi_axes(atom);
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
     double *b = &buf[w * ((int) state[i][FRAME] - 1)];
     for (int c = 0; c < 3; c++) b[c] = state[i][SX + c];
     b[3] = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
     b[4] = atom->radius ? atom->radius[i] : 0.0;
+    b[5] = b[4] > 0.0 ? RVEInertia::moment(b[3], b[4], ab, i) : 0.0;
   }
   MPI_Allreduce(buf.data(), all.data(), w * nframe, MPI_DOUBLE, MPI_SUM, world);
   Xframe.assign(3 * nframe, 0.0);
   mframe.assign(nframe, 0.0);
   rframe.assign(nframe, 0.0);
+  iframe.assign(nframe, 0.0);
   std::fill(centroid_mass.begin(), centroid_mass.end(), 0.0);
   std::fill(centroid_ref.begin(), centroid_ref.end(), 0.0);
   for (int q = 0; q < nframe; q++) {
     for (int c = 0; c < 3; c++) Xframe[3 * q + c] = all[w * q + c];
     mframe[q] = all[w * q + 3];
     rframe[q] = all[w * q + 4];
+    iframe[q] = all[w * q + 5];
     const int k = frame.atoms[q].rve;
     centroid_mass[k] += mframe[q];
     for (int c = 0; c < 3; c++) centroid_ref[3 * k + c] += mframe[q] * Xframe[3 * q + c];
@@ -607,14 +616,17 @@ void FixRVE::gather_current(bool orientations)
   const int *local = frame_local.data(), *index = frame_local_q.data();
   double *const *st = state;
   double *const *omega = atom->omega;
-  const bool advance = orientations_pending, planar = (dim == 2);
+  double *const *quat = atom->quat;
+  const bool advance = orientations_pending, planar = (dim == 2), own = own_orientation;
   const double dt = step_dt;
   for (int j = 0; j < n; j++) {
     const int i = local[j], m = index[j];
     unwrap(i, &x[3 * m]);
-    if (!orientations && !advance) continue;
+    if (!orientations && !advance && !own) continue;
     double *qi = st[i] + QW, qn[4];
-    if (advance) {
+    if (own) {
+      quat_mul_conj(quat[i], st[i] + RW, qn);
+    } else if (advance) {
       const double *om = omega[i];
       const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
       quat_advance(qi, w, dt, qn);
@@ -851,7 +863,14 @@ void FixRVE::remap_atoms(const std::vector<double> &fold)
     if (dim == 2) x[i][2] = xu[2];
     image[i] = image0;
     domain->remap(x[i], image[i]);
-    if (rotation_flag && state[i][FRAME] > 0.0) {
+    if (own_orientation) {
+      // every particle turns with the map; the tracked rotation follows
+      double qn[4];
+      quat_mul(&qmap[4 * k], atom->quat[i], qn);
+      const double norm = 1.0 / std::sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3]);
+      for (int c = 0; c < 4; c++) atom->quat[i][c] = qn[c] * norm;
+      quat_mul_conj(atom->quat[i], &state[i][RW], &state[i][QW]);
+    } else if (rotation_flag && state[i][FRAME] > 0.0) {
       double qn[4];
       quat_mul(&qmap[4 * k], &state[i][QW], qn);
       for (int c = 0; c < 4; c++) state[i][QW + c] = qn[c];
@@ -1138,7 +1157,7 @@ void FixRVE::copy_arrays(int i, int j, int)
 void FixRVE::set_arrays(int i)
 {
   for (int c = 0; c < NSTATE; c++) state[i][c] = 0.0;
-  state[i][QW] = 1.0;
+  state[i][QW] = state[i][RW] = 1.0;
 }
 
 int FixRVE::pack_exchange(int i, double *buf)
@@ -1155,9 +1174,10 @@ int FixRVE::unpack_exchange(int nlocal, double *buf)
 
 int FixRVE::pack_restart(int i, double *buf)
 {
-  buf[0] = NRESTART + 1;
+  buf[0] = NRESTART + 5;
   for (int c = 0; c < NRESTART; c++) buf[c + 1] = state[i][c];
-  return NRESTART + 1;
+  for (int c = 0; c < 4; c++) buf[NRESTART + 1 + c] = state[i][RW + c];
+  return NRESTART + 5;
 }
 
 // frame and RVE index come from the frame file of the new fix command; the
@@ -1167,18 +1187,20 @@ void FixRVE::unpack_restart(int nlocal, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  m++;
+  const int n = static_cast<int>(extra[nlocal][m++]);
   for (int c = 0; c < NRESTART; c++) state[nlocal][c] = extra[nlocal][m++];
+  // files written before the reference quaternion was stored have none: identity
+  for (int c = 0; c < 4; c++) state[nlocal][RW + c] = (n == NRESTART + 5) ? extra[nlocal][m++] : (c == 0);
 }
 
 int FixRVE::size_restart(int)
 {
-  return NRESTART + 1;
+  return NRESTART + 5;
 }
 
 int FixRVE::maxsize_restart()
 {
-  return NRESTART + 1;
+  return NRESTART + 5;
 }
 
 double FixRVE::memory_usage()

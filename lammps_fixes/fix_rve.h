@@ -4,8 +4,10 @@
 
    The fix group holds every atom of the RVE(s); the frame file names the
    frame atoms q and groups atoms into RVEs by tag range. Per atom the fix
-   keeps its reference position X, an orientation quaternion (sphere atoms)
-   and its frame and RVE index; per RVE the deformation gradient F and the
+   keeps its reference position X, an orientation quaternion (the rotation
+   since the reference: integrated from omega for spheres, or the particle's
+   own quaternion relative to its reference one, for atom styles that carry
+   one, e.g. bpm/sphere ellipses) and its frame and RVE index; per RVE the deformation gradient F and the
    outputs. A derived class computes its constraint forces and names its
    penalty modes (for the stability guard and the default penalties).
 
@@ -32,8 +34,9 @@ namespace LAMMPS_NS {
 class FixRVE : public Fix {
  public:
   // columns of the per-atom state array (also the per-atom output, 1-based in docs)
-  enum { SX, SY, SZ, QW, QX, QY, QZ, FRAME, RVE, NSTATE };
-  static constexpr int NRESTART = FRAME;    // X and quaternion go to restart files
+  // RW..RZ: the particle's own reference quaternion (atom styles with one)
+  enum { SX, SY, SZ, QW, QX, QY, QZ, FRAME, RVE, RW, RX, RY, RZ, NSTATE };
+  static constexpr int NRESTART = FRAME;    // X and quaternion go to restart files, then RW..RZ
   // indices of the per-RVE output vector
   enum { OSIGMA = 0, OPK1 = 9, OVOL = 18, ORESID = 19, OROT = 20, OENERGY = 21, NOUT = 22 };
 
@@ -135,6 +138,7 @@ class FixRVE : public Fix {
   std::vector<double> xframe, qframe;        // current unwrapped positions M x 3, orientations M x 4
   std::vector<double> gather_buf;            // this rank's share before the reduction
   std::vector<double> Xframe, mframe, rframe;    // reference positions, masses, radii
+  std::vector<double> iframe;                    // moments of inertia (rve_inertia.h)
   std::vector<int> frame_rve;                // RVE of each frame atom (frame.atoms[q].rve)
   // constraint forces and torques of the frame atoms, M x 3 (P; S fills aframe
   // only for the outputs, D uses neither)
@@ -186,6 +190,21 @@ class FixRVE : public Fix {
   // changes again only in final_integrate).
   int orientations_pending;
   double step_dt;    // the timestep of this post_force
+  int own_orientation = 0;    // 1: the atoms carry their own quaternion (atom->quat)
+  // bring the tracked orientation qi of local atom i to this step: the
+  // particle's quaternion relative to its reference, or qi turned by omega
+  // when a run step is pending (advance)
+  void track_orientation(int i, double *qi, bool advance, bool planar, double dt) const
+  {
+    if (own_orientation) {
+      RVEMath::quat_mul_conj(atom->quat[i], &state[i][RW], qi);
+      return;
+    }
+    if (!advance) return;
+    const double *om = atom->omega[i];
+    const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
+    RVEMath::quat_advance(qi, w, dt);
+  }
   // the image flags of an atom in the box itself (0 0 0)
   static constexpr imageint IMAGE0 =
       ((imageint) IMGMAX << IMG2BITS) | ((imageint) IMGMAX << IMGBITS) | IMGMAX;
@@ -247,7 +266,6 @@ class FixRVE : public Fix {
   // from centroid_d, which apply_constraint() sets first (centroid_offsets())
   void apply_frame_forces(bool torques);
   void tally_frame_support();                // sum (aframe + centroid forces) (x) (xframe - O)
-  static double inertia(double m, double r) { return 0.4 * m * r * r; }    // solid sphere
 
  private:
   FSpec parse_F(int iarg, int narg, char **arg);

@@ -61,7 +61,6 @@ void FixRVELinear::apply_constraint()
   // omega, then the penalty of penalty_of() written out
   double *const *f = atom->f;
   double *const *torque = atom->torque;
-  double *const *omega = atom->omega;
   double *const *st = state;
   const Unwrapper unwrap = unwrapper();
   const int n = (int) frame_local.size();
@@ -81,11 +80,7 @@ void FixRVELinear::apply_constraint()
     fi[2] -= ef * (xu[2] - t[2]);
     if (rot == ROT_FREE) continue;
     double *qi = st[i] + QW;
-    if (advance) {
-      const double *om = omega[i];
-      const double w[3] = {planar ? 0.0 : om[0], planar ? 0.0 : om[1], om[2]};
-      quat_advance(qi, w, dt);
-    }
+    track_orientation(i, qi, advance, planar, dt);
     // torque -2 eps_c w v of the relative rotation (w, v) (rotation_penalty())
     double qrel[4];
     const double *q = qi;
@@ -167,9 +162,9 @@ void FixRVELinear::penalty_modes(std::vector<Mode> &modes)
   double lam_f = 0.0, lam_c = 0.0;
   for (int q = 0; q < nframe; q++) {
     lam_f = std::max(lam_f, 1.0 / mframe[q]);
-    const double moment = inertia(mframe[q], rframe[q]);
+    const double moment = iframe[q];
     if (moment > 0.0) lam_c = std::max(lam_c, 1.0 / moment);
   }
   modes.push_back({"translation (eps_f/m)", lam_f, 0});
-  if (rotation_flag) modes.push_back({"rotation (eps_c/I, I = 0.4 m r^2)", lam_c, 1});
+  if (rotation_flag) modes.push_back({"rotation (eps_c/I)", lam_c, 1});
 }

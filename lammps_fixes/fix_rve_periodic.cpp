@@ -191,9 +191,9 @@ void FixRVEPeriodic::penalty_modes(std::vector<Mode> &modes)
   if (!rotation_flag) return;
   std::vector<double> moment(nframe);
   for (int q = 0; q < nframe; q++) {
-    const double i = inertia(mframe[q], rframe[q]);
+    const double i = iframe[q];
     moment[q] = i > 0.0 ? i : 1.0e300;    // a point particle has no rotation to constrain
   }
   const auto rot = RVESpectrum::graph_lambda_max(nframe, edges, moment);
-  modes.push_back({"link rotation (eps_c, I = 0.4 m r^2)", rot.lambda, 1});
+  modes.push_back({"link rotation (eps_c, I of the particles)", rot.lambda, 1});
 }

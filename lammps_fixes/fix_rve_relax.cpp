@@ -4,7 +4,11 @@
 
 #include "fix_rve_relax.h"
 
+#include "rve_inertia.h"
+#include "rve_math.h"
+
 #include "atom.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "update.h"
@@ -14,8 +18,6 @@
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
-
-static constexpr double SPHERE_INERTIA = 0.4;    // solid sphere, as fix nve/sphere
 
 /* ----------------------------------------------------------------------
    fix ID group rve/relax alpha A
@@ -57,7 +59,9 @@ void FixRVERelax::init()
 /* ----------------------------------------------------------------------
    leapfrog with implicit damping (4.52): velocities are half-step values,
    v <- [(1 - alpha dt/2) v + dt f/m] / (1 + alpha dt/2), then x += dt v (4.53);
-   the same for omega with torque / I. The forces in atom->f are those of the
+   the same for omega with torque / I (rve_inertia.h), then the particle's own
+   orientation quaternion, if it has one (atom_style bpm/sphere), turns by
+   omega dt (in 2D about z only). The forces in atom->f are those of the
    current positions (from the end of the previous step). Stable for any
    alpha: a heavily damped step is a gradient step of size dt^2 / (m (1 + alpha dt/2)).
 ------------------------------------------------------------------------- */
@@ -79,11 +83,16 @@ void FixRVERelax::initial_integrate(int)
     }
   }
   if (!rotations) return;
-  double **omega = atom->omega, **torque = atom->torque;
+  double **omega = atom->omega, **torque = atom->torque, **quat = atom->quat_flag ? atom->quat : nullptr;
+  double *const *ab = RVEInertia::semi_axes(atom);
+  const bool planar = domain->dimension == 2;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit) || atom->radius[i] == 0.0) continue;
-    const double inertia = SPHERE_INERTIA * atom->rmass[i] * atom->radius[i] * atom->radius[i];
+    const double inertia = RVEInertia::moment(atom->rmass[i], atom->radius[i], ab, i);
     for (int d = 0; d < 3; d++) omega[i][d] = keep * omega[i][d] + kick * torque[i][d] / inertia;
+    if (!quat) continue;
+    const double w[3] = {planar ? 0.0 : omega[i][0], planar ? 0.0 : omega[i][1], omega[i][2]};
+    RVEMath::quat_advance(quat[i], w, dt);
   }
 }
 

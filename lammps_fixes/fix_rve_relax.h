@@ -2,7 +2,8 @@
    rvelab: fix rve/relax, the thesis's integrator for quasi-static
    relaxation of granular RVEs: central differences with mass-proportional
    global damping C = alpha M treated implicitly (Dettmar 2006, 4.52-4.53),
-   for translations and sphere rotations (doc/fix_rve_relax.rst).
+   for translations and rotations of spheres, discs and ellipses, whose
+   orientation quaternion it advances (doc/fix_rve_relax.rst).
 ------------------------------------------------------------------------- */
 
 #ifdef FIX_CLASS

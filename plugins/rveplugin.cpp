@@ -9,7 +9,10 @@
 #include "fix_rve_linear.h"
 #include "fix_rve_periodic.h"
 #include "fix_rve_relax.h"
+#include "fix_rve_ellipse_history.h"
+#include "fix_rve_ellipse_wall.h"
 #include "fix_rve_traction.h"
+#include "pair_rve_ellipse.h"
 
 #include <cstdio>
 #include <dlfcn.h>
@@ -46,7 +49,16 @@ static const Style STYLES[] = {
      (lammpsplugin_factory2 *) &fix_creator<FixRVETraction>},
     {"rve/relax", "leapfrog with implicit mass-proportional damping (quasi-static relaxation)",
      (lammpsplugin_factory2 *) &fix_creator<FixRVERelax>},
+    {"rve/ellipse/wall", "plane wall for the ellipses of pair rve/ellipse",
+     (lammpsplugin_factory2 *) &fix_creator<FixRVEEllipseWall>},
+    {"rve/ellipse/history", "contact history of pair rve/ellipse (internal)",
+     (lammpsplugin_factory2 *) &fix_creator<FixRVEEllipseHistory>},
 };
+
+static Pair *ellipse_creator(LAMMPS *lmp)
+{
+  return new PairRVEEllipse(lmp);
+}
 
 // The plugin's C++ classes depend on the exact layout of LAMMPS's classes, so
 // it refuses to register into any other LAMMPS version. The version is asked
@@ -82,6 +94,15 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
     plugin.handle = handle;
     (*register_plugin)(&plugin, lmp);
   }
+  lammpsplugin_t pair;
+  pair.version = RVELAB_LAMMPS_VERSION;
+  pair.style = "pair";
+  pair.name = "rve/ellipse";
+  pair.info = "frictional contact of 2D ellipses (exact geometry, the thesis's law)";
+  pair.author = "rvelab developers";
+  pair.creator.v1 = (lammpsplugin_factory1 *) &ellipse_creator;
+  pair.handle = handle;
+  (*register_plugin)(&pair, lmp);
 }
 
 // lets rvelab (Python) and tests ask which LAMMPS this plugin was built for

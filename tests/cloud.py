@@ -1,7 +1,9 @@
 """A few free sphere atoms on a closed polytope, for derivative tests of D, P and S.
 
 The atoms do not interact (pair_style zero), so all forces and torques come
-from the fix. Vertices of a perturbed octahedron (3D) or pentagon (2D) carry
+from the fix. ``particles="ellipse"`` makes them 2D ellipses (atom_style
+bpm/sphere with semi-axes in d2_ellipse), whose orientation is their own
+quaternion rather than one the fix integrates from omega. Vertices of a perturbed octahedron (3D) or pentagon (2D) carry
 facets that close around the origin, with the volume and area vectors they
 give, so the fixes accept the frame.
 """
@@ -45,13 +47,14 @@ def polytope(dim, rng):
     return x, np.array(facets)
 
 
-def create(lmp, tmp_path, dim, fix, seed=3, links=None):
+def create(lmp, tmp_path, dim, fix, seed=3, links=None, particles="sphere"):
     """Create the atoms, a frame file with links, facets and area vectors, and the fix.
 
     ``fix`` is the fix command after ``fix ID all`` with ``{frame}`` and ``{F}``
     placeholders. The atoms stay where they are (remap no), away from what F
     asks, and frame orientations are turned away from each other.
     """
+    ellipses = particles == "ellipse"
     rng = np.random.default_rng(seed)
     x, facets = polytope(dim, rng)
     n = len(x)
@@ -59,7 +62,7 @@ def create(lmp, tmp_path, dim, fix, seed=3, links=None):
     lmp.commands_string(f"""
         units lj
         dimension {dim}
-        atom_style sphere
+        atom_style {'bpm/sphere' if ellipses else 'sphere'}
         atom_modify map array sort 0 0.0
         boundary f f {'p' if dim == 2 else 'f'}
         region box block -6 6 -6 6 {z}
@@ -71,7 +74,14 @@ def create(lmp, tmp_path, dim, fix, seed=3, links=None):
         lmp.command("create_atoms 1 single " + " ".join(repr(float(c)) for c in p))
     for i in range(n):
         lmp.command(f"set atom {i + 1} diameter {rng.uniform(0.8, 1.2)!r} density {rng.uniform(1.5, 2.5)!r}")
-    rng.normal(size=(n, 3))  # drawn as before, so the later draws (spins) stay the same
+    spins = rng.normal(size=(n, 3))  # drawn as before, so the later draws (spins) stay the same
+    if ellipses:
+        lmp.command("fix E all property/atom d2_ellipse 2 ghost yes")
+        radius = lmp.numpy.extract_atom("radius")
+        for i in range(n):
+            a = float(radius[i])
+            lmp.command(f"set atom {i + 1} d2_ellipse[1] {a!r} d2_ellipse[2] {a / (1.3 + 0.4 * i)!r} "
+                        f"quat 0 0 1 {float(30.0 * i + 10.0 * spins[i, 0])!r}")
     # a frame consistent with its facets, as the fixes require (doc/frame_file.md)
     area = area_vectors(x, facets)
     volume = enclosed_volume(x, facets, dim)
@@ -87,6 +97,9 @@ def create(lmp, tmp_path, dim, fix, seed=3, links=None):
     w = rng.normal(size=(n, 3)) * 40.0
     if dim == 2:
         w[:, :2] = 0.0
+    if ellipses:  # the particles themselves turn
+        for i in range(n):
+            turn(lmp, i, w[i] / np.linalg.norm(w[i]), np.linalg.norm(w[i]) * lmp.extract_global("dt"))
     omega[:] = w
     lmp.command("run 1 post no")
     omega[:] = 0.0
@@ -99,7 +112,15 @@ def energy(lmp):
 
 
 def turn(lmp, i, axis, angle):
-    """Rotate atom i's tracked orientation by angle about axis (one step at constant omega)."""
+    """Rotate atom i's tracked orientation by angle about axis: the particle's own
+    quaternion where it has one, else one step at constant omega."""
+    quat = lmp.numpy.extract_atom("quat")
+    if quat is not None:
+        axis = np.asarray(axis, float) / np.linalg.norm(axis)
+        dq = np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis])
+        quat[i] = quat_mul(dq, np.array(quat[i]))
+        lmp.command("run 0 post no")
+        return
     dt = lmp.extract_global("dt")
     omega = lmp.numpy.extract_atom("omega")
     omega[i] = np.asarray(axis) * angle / dt
@@ -140,3 +161,11 @@ def fd_torques(lmp, n, dim, h=1e-5):
             fd[i] += -(ep - em) / (2 * h) * axis
     lmp.command("run 0 post no")
     return fd
+
+
+def quat_mul(a, b):
+    """Hamilton product a b of quaternions (w, x, y, z)."""
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])

@@ -107,12 +107,13 @@ class LammpsRVE(OwnsLammps):
     units : str
         LAMMPS unit style of a new instance (not used with ``restart``).
     granular : bool
-        ``atom_style sphere`` (discs, spheres) rather than ``atomic``.
+        Granular particles (discs, spheres or ellipses, the kind the data file
+        says: :mod:`rvelab.particle_kinds`) rather than atoms.
     interactions : list of str, or callable
         ``pair_style``/``pair_coeff`` lines, or ``f(lmp) -> lines`` called
         after the data file is read (e.g. for a stiffness from the radii). A
         granular restart brings its pair style back itself and only needs the
-        restart fix-up (:func:`rvelab.models.granular_restart_commands`);
+        restart fix-up (:func:`rvelab.models.granular_restart_fixup`);
         an atomic one gets these lines again.
     timestep : float, optional
         Time step (LAMMPS time units).
@@ -172,22 +173,29 @@ class LammpsRVE(OwnsLammps):
             raise
 
     def _setup(self, data, restart, units, interactions, timestep, neighbor, relax_free, reference_frame):
-        from rvelab.models import granular_restart_commands
+        from rvelab.models import granular_restart_fixup
+        from rvelab.particle_kinds import data_kind, read_data_commands, restart_kind
 
         if restart is not None:
-            head = (granular_restart_commands(restart) if self.granular else [f"read_restart {restart}"])
+            self.command(f"read_restart {restart}")
+            self.particles = restart_kind(self.lmp)
+            if self.granular:
+                self.command(granular_restart_fixup(self.particles))
             # thermo_temp was made with the instance, before read_restart set the dimension; the
             # dimension command would reset its extra degrees of freedom, read_restart does not:
             # in 2D temp and ke (ke = temp x dof) would differ from the uninterrupted run's
-            self.command(head)
             self.command(f"compute_modify thermo_temp extra/dof {self.dimension}")
         else:
             from rvelab.frame import Frame
 
             d = Frame.read(self.frame).dimension
-            self.command([f"units {units}", f"dimension {d}",
-                          f"atom_style {'sphere' if self.granular else 'atomic'}", "atom_modify map array",
-                          f"boundary s s {'p' if d == 2 else 's'}", f"read_data {data}"])
+            self.particles = data_kind(data, default='sphere' if self.granular else 'atom')
+            if self.granular == (self.particles == "atom"):
+                raise SetupError(f"{self.where}: data file {data} holds {self.particles} particles, "
+                                 f"not what a {'granular' if self.granular else 'crystal'} RVE reads")
+            head, read = read_data_commands(self.particles, data)
+            self.command([f"units {units}", f"dimension {d}"] + head +
+                         [f"boundary s s {'p' if d == 2 else 's'}"] + read)
         if restart is None or not self.granular:
             self.command(interactions(self.lmp) if callable(interactions) else list(interactions))
         lines = []

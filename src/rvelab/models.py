@@ -14,7 +14,12 @@ Contacts (``[contact]``) map onto ``pair_style granular``:
   ``linear_history`` with k_t = c_t;
 * ``hooke`` (2D): ``hooke k_n eta_n`` with ``normal_stiffness`` k_n, tangential
   ``linear_history k_t x_gamma,t mu`` with ``tangential_stiffness`` k_t;
-* Coulomb friction mu = tan(``friction_angle``) in both.
+* Coulomb friction mu = tan(``friction_angle``) in both;
+* ``ellipse`` (2D elliptical grains, :mod:`rvelab.particle_kinds`): the plugin's
+  ``pair_style rve/ellipse`` with the thesis's law as written (4.15-4.31, 5.1-5.4):
+  ``normal_stiffness`` c_p, ``tangential_stiffness`` c_t, ``friction_angle``,
+  ``hardening`` h and ``contact_damping`` alpha_c, the penetration measure
+  ``measure`` = "area" (the thesis's a^c / l^c) or "depth".
 
 The thesis (Box 5, Box 8) gives c_p = c_t = 1.4e7 and a friction angle of 25
 degrees (mu = 0.466) with no hardening; its contact damping (alpha_c = 0.01) is
@@ -28,6 +33,7 @@ from pathlib import Path
 from rvelab.errors import SetupError
 
 GRANULAR_PAIR_STYLE = "pair_style granular"
+ELLIPSE_PAIR_STYLE = "pair_style rve/ellipse"
 
 
 def contact_commands(contact, scene_path="<scene>", mean_radius=None):
@@ -36,6 +42,8 @@ def contact_commands(contact, scene_path="<scene>", mean_radius=None):
     ``mean_radius`` is needed for the thesis's Hertz constant (``normal_stiffness``
     with ``model = "hertz"``).
     """
+    if contact["model"] == "ellipse":
+        return ellipse_contact_commands(contact, scene_path)
     mu = math.tan(math.radians(contact["friction_angle"]))
     damp = float(contact["normal_damping"])
     if contact["model"] == "hertz" and contact["normal_stiffness"] > 0:
@@ -63,6 +71,34 @@ def contact_commands(contact, scene_path="<scene>", mean_radius=None):
         coeff = (f"hooke {float(kn)!r} {damp!r} tangential linear_history {float(kt)!r} "
                  f"{float(contact['tangential_damping'])!r} {mu!r}")
     return [GRANULAR_PAIR_STYLE, f"pair_coeff * * {coeff}", "comm_modify vel yes"]
+
+
+def ellipse_contact_commands(contact, scene_path="<scene>"):
+    """``pair_style rve/ellipse`` lines for a ``[contact]`` section with ``model = "ellipse"``."""
+    cp, ct = contact["normal_stiffness"], contact["tangential_stiffness"]
+    h, alpha_c = contact["hardening"], contact["contact_damping"]
+    if not (cp > 0 and ct >= 0 and h >= 0 and alpha_c >= 0):
+        raise SetupError(f"scene {scene_path}: [contact] ellipse needs normal_stiffness > 0 and "
+                         f"tangential_stiffness, hardening, contact_damping >= 0, got {cp}, {ct}, {h}, {alpha_c}")
+    if contact["measure"] not in ("area", "depth"):
+        raise SetupError(f"scene {scene_path}: [contact] measure must be 'area' or 'depth', got "
+                         f"{contact['measure']!r}")
+    coeff = " ".join(repr(float(v)) for v in (cp, ct, contact["friction_angle"], h, alpha_c))
+    return [ELLIPSE_PAIR_STYLE, f"pair_coeff * * {coeff} measure {contact['measure']}", "comm_modify vel yes"]
+
+
+def granular_restart_fixup(kind):
+    """Lines after ``read_restart`` of a granular RVE of particle ``kind`` ("sphere" or "ellipse").
+
+    Ellipses get their semi-axes back (:func:`rvelab.particle_kinds.after_restart_commands`);
+    ``pair_style rve/ellipse`` and its contact history come back from the file
+    as they are. Discs and spheres: see :func:`granular_restart_commands`.
+    """
+    from rvelab.particle_kinds import after_restart_commands
+
+    if kind == "ellipse":
+        return after_restart_commands(kind) + ["comm_modify vel yes"]
+    return granular_restart_commands(None)[1:]
 
 
 def granular_restart_commands(restart_file):

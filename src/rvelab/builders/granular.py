@@ -33,7 +33,7 @@ _RSA_LIMIT = {2: 0.547, 3: 0.384}  # random sequential addition jamming limits
 
 @dataclass
 class Packing:
-    """A periodic packing of discs or spheres.
+    """A periodic packing of discs, spheres or (2D) ellipses.
 
     Attributes
     ----------
@@ -48,6 +48,11 @@ class Packing:
     seed : int
     info : dict
         Packing fraction, overlap, LAMMPS steps.
+    semi_axes : (n, 2) float array or None
+        Ellipses: principal radii (a, b), a >= b; ``radii`` then holds a, the
+        bounding radius. None for discs and spheres.
+    orientations : (n,) float array or None
+        Ellipses: angle of the a axis against x (radians).
     """
 
     positions: np.ndarray
@@ -57,6 +62,20 @@ class Packing:
     dimension: int
     seed: int
     info: dict = field(default_factory=dict)
+    semi_axes: np.ndarray = None
+    orientations: np.ndarray = None
+
+    @property
+    def ellipses(self):
+        return self.semi_axes is not None
+
+    def extent(self, normals):
+        """Half-width of each particle along its unit normal ``normals[i]`` (the radius for discs)."""
+        if not self.ellipses:
+            return self.radii
+        from rvelab.ellipse_geometry import support
+
+        return support(self.semi_axes, self.orientations, np.asarray(normals)[:, :2])
 
     @property
     def volume(self):
@@ -65,6 +84,8 @@ class Packing:
 
     @property
     def packing_fraction(self):
+        if self.ellipses:
+            return float(np.pi * np.prod(self.semi_axes, axis=1).sum() / self.volume)
         return float(particle_volumes(self.radii, self.dimension).sum() / self.volume)
 
 
@@ -352,6 +373,11 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
     base = {"builder": "granular", "shape": shape, "seed": packing.seed, "n_periodic": int(len(packing.radii)),
             "radii": [float(packing.radii.min()), float(packing.radii.max())],
             "packing_fraction": packing.packing_fraction}
+    if packing.ellipses:
+        ab = packing.semi_axes
+        base.update({"grains": "ellipses", "semi_axes": [float(ab[:, 1].min()), float(ab[:, 0].max())],
+                     "aspect_ratio": [float((ab[:, 0] / ab[:, 1]).min()), float((ab[:, 0] / ab[:, 1]).max())],
+                     "void_ratio": 1.0 / packing.packing_fraction - 1.0})
     base.update(packing.info)
     base.update(info or {})
     if shape == "circle":
@@ -375,13 +401,16 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
     tw = t - np.floor(t + 0.5)  # nearest boundary image at 0
     dist = np.abs(tw) / np.linalg.norm(gx, axis=2)
     r = packing.radii
-    faces = dist < r[:, None]
+    # half-width of each particle across each side (its radius, or an ellipse's support)
+    extent = np.stack([packing.extent(gx[:, a] / np.linalg.norm(gx[:, a], axis=1)[:, None])
+                       for a in range(d)], axis=1)
+    faces = dist < extent
     # exactly one corner particle: the one nearest the cell corner
     ds = s - np.round(s)
     corner = int(np.argmin(np.linalg.norm(ds @ cell[:d, :d], axis=1)))
     for i in np.nonzero(np.all(faces, axis=1))[0]:
         if i != corner:
-            faces[i, np.argmax(dist[i] / r[i])] = False
+            faces[i, np.argmax(dist[i] / extent[i])] = False
     faces[corner] = True
     cut = cut_periodic(packing.positions, cell, faces, t, d)
     x = cut.positions
@@ -413,9 +442,34 @@ def granular_rve(packing, *, shape="cell", wave=None, circle_radius=None, densit
         "unlinked_frame_atoms": int(len(unlinked)),
         "inverted_facets": _inverted_facets(x, facets, fidx, cut.t, d),
         "frame_gap_max": _frame_gap(x[fidx], radii[fidx], facets, radii.min()),
-        "max_overlap_rve": max_overlap(x, radii),
+        "max_overlap_rve": _rve_overlap(packing, x, cut.source),
+        "frame_offset": _frame_offset(dist, faces, packing),
     })
-    return RVE(positions=x, dimension=d, frame=fr, cell=cell.copy(), radii=radii, density=density, info=base)
+    return RVE(positions=x, dimension=d, frame=fr, cell=cell.copy(), radii=radii, density=density, info=base,
+               **_shapes(packing, cut.source))
+
+
+def _shapes(packing, source):
+    """The RVE's ellipse shapes and orientations (copies keep their original's), or nothing for discs."""
+    if not packing.ellipses:
+        return {}
+    return {"semi_axes": packing.semi_axes[source].copy(), "orientations": packing.orientations[source].copy()}
+
+
+def _rve_overlap(packing, x, source):
+    if not packing.ellipses:
+        return max_overlap(x, packing.radii[source])
+    from rvelab.ellipse_geometry import max_ellipse_overlap
+
+    return max_ellipse_overlap(x, packing.semi_axes[source], packing.orientations[source])
+
+
+def _frame_offset(dist, faces, packing):
+    """Spread of the frame particles' centres about the cell sides they cross, in mean
+    smallest half-widths: 0 would be centres on one straight line (thesis 5.2.2)."""
+    half = packing.semi_axes[:, 1] if packing.ellipses else packing.radii
+    spread = [np.std(dist[faces[:, a], a]) for a in range(faces.shape[1]) if faces[:, a].any()]
+    return float(np.mean(spread) / np.mean(half))
 
 
 def _frame_gap(x, r, facets, rmin):
@@ -459,8 +513,11 @@ def _circle_rve(packing, radius, density, base):
     x2 = s @ cell
     rho = np.linalg.norm(x2, axis=1)
     r = packing.radii
-    frame = np.abs(rho - radius) < r
-    bulk = rho <= radius - r
+    # half-width across the circle: the radius, or an ellipse's support along the radial direction
+    radial = x2 / np.where(rho > 0, rho, 1.0)[:, None]
+    extent = packing.extent(radial)
+    frame = np.abs(rho - radius) < extent
+    bulk = rho <= radius - extent
     fr_idx = np.nonzero(frame)[0]
     seg_local = star_polygon(x2[fr_idx], (0.0, 0.0))
     order = np.concatenate([np.nonzero(bulk)[0], fr_idx])
@@ -472,14 +529,16 @@ def _circle_rve(packing, radius, density, base):
     facets = tags[seg_local]
     area = area_vectors(x[tags - 1], seg_local)
     volume = enclosed_volume(x[tags - 1], seg_local, 2)
-    v = particle_volumes(radii, 2)
+    v = (np.pi * np.prod(packing.semi_axes[order], axis=1) if packing.ellipses
+         else particle_volumes(radii, 2))
     base.update({
         "frame_gap_max": _frame_gap(x[tags - 1], radii[tags - 1], seg_local, radii.min()),
         "circle_radius": float(radius),
         "packing_fraction_rve": float((v[:nb].sum() + 0.5 * v[nb:].sum()) / volume),
-        "max_overlap_rve": max_overlap(x, radii),
+        "max_overlap_rve": _rve_overlap(packing, x, order),
     })
     origin = (float(centre[0]), float(centre[1]), 0.0)
     fr = Frame(2, [RVEInfo(volume=volume, origin=origin, tag_range=(1, len(x)))], tags=tags, area=area,
                facets=facets)
-    return RVE(positions=x, dimension=2, frame=fr, cell=None, radii=radii, density=density, info=base)
+    return RVE(positions=x, dimension=2, frame=fr, cell=None, radii=radii, density=density, info=base,
+               **_shapes(packing, order))

@@ -34,6 +34,12 @@ class RVE:
         Atom mass for ``atom_style atomic``.
     info : dict
         What the builder made and from which parameters; merged into the summary.
+    semi_axes : (N, 2) float array or None
+        2D ellipses: principal radii (a, b), a >= b, with ``radii`` = a (the
+        bounding radius); written as ``atom_style bpm/sphere`` with an
+        ``Ellipses`` section (:mod:`rvelab.particle_kinds`). None otherwise.
+    orientations : (N,) float array or None
+        Ellipses: angle of the a axis against x (radians).
     """
 
     positions: np.ndarray
@@ -44,6 +50,15 @@ class RVE:
     density: float = 1.0
     mass: float = 1.0
     info: dict = field(default_factory=dict)
+    semi_axes: np.ndarray = None
+    orientations: np.ndarray = None
+
+    @property
+    def particles(self):
+        """The particle kind: "atom", "sphere" or "ellipse" (:mod:`rvelab.particle_kinds`)."""
+        if self.semi_axes is not None:
+            return "ellipse"
+        return "atom" if self.radii is None else "sphere"
 
     @property
     def natoms(self):

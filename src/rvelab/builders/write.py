@@ -18,13 +18,18 @@ def _f(v):
     return repr(float(v))
 
 
-def write_data(rve, path, comment=None):
+def write_data(rve, path, comment=None, box=None):
     """LAMMPS data file of an RVE for a non-periodic (shrink-wrapped) box.
 
     Granular RVEs (with radii) use ``atom_style sphere`` (``id type diameter
-    density x y z``); crystals use ``atom_style atomic`` with one mass. In 2D
+    density x y z``); ellipses ``atom_style bpm/sphere`` (``id mol type
+    diameter density x y z``, diameter 2a, and the density column
+    mass / (4/3 pi a^3) because that is how LAMMPS turns it into a mass, so
+    that mass = density pi a b) with an ``Ellipses`` section ``id a b theta``;
+    crystals use ``atom_style atomic`` with one mass. In 2D
     z = 0 and the z bounds straddle 0 (read it with ``dimension 2`` and
-    ``boundary s s p``); in 3D read it with ``boundary s s s``.
+    ``boundary s s p``); in 3D read it with ``boundary s s s``. ``box``
+    ((xlo, xhi), (ylo, yhi)[, (zlo, zhi)]) gives the box instead (a periodic one).
     """
     x = np.asarray(rve.positions, dtype=float)
     sphere = rve.radii is not None
@@ -35,12 +40,22 @@ def write_data(rve, path, comment=None):
     pad = max(0.05 * ext, 2.0 * float(np.max(rve.radii)) if sphere else 0.0)
     lines = [comment, "", f"{len(x)} atoms", "1 atom types", ""]
     for d, name in enumerate("xyz"):
-        if d == 2 and rve.dimension == 2:
+        if box is not None and d < len(box):
+            lines.append(f"{_f(box[d][0])} {_f(box[d][1])} {name}lo {name}hi")
+        elif d == 2 and rve.dimension == 2:
             half = max(pad, 0.5)
             lines.append(f"{_f(-half)} {_f(half)} zlo zhi")
         else:
             lines.append(f"{_f(lo[d] - pad)} {_f(hi[d] + pad)} {name}lo {name}hi")
-    if sphere:
+    if rve.particles == "ellipse":
+        ab, th = np.asarray(rve.semi_axes, float), np.asarray(rve.orientations, float)
+        lines += ["", "Atoms # bpm/sphere", ""]
+        rho = rve.density * np.pi * ab[:, 0] * ab[:, 1] / (4.0 / 3.0 * np.pi * ab[:, 0] ** 3)
+        lines += [f"{i + 1} 0 1 {_f(2.0 * a[0])} {_f(q)} {_f(p[0])} {_f(p[1])} {_f(p[2])}"
+                  for i, (a, q, p) in enumerate(zip(ab, rho, x))]
+        lines += ["", "Ellipses", ""]
+        lines += [f"{i + 1} {_f(a[0])} {_f(a[1])} {_f(t)}" for i, (a, t) in enumerate(zip(ab, th))]
+    elif sphere:
         lines += ["", "Atoms # sphere", ""]
         lines += [f"{i + 1} 1 {_f(2.0 * r)} {_f(rve.density)} {_f(p[0])} {_f(p[1])} {_f(p[2])}"
                   for i, (r, p) in enumerate(zip(rve.radii, x))]
@@ -58,6 +73,7 @@ def summary(rve):
     out = {
         "builder": info.pop("builder", None),
         "kind": "granular" if rve.radii is not None else "crystal",
+        "particles": rve.particles,
         "dimension": rve.dimension,
         "atoms": int(rve.natoms),
         "frame": int(len(fr.tags)),
