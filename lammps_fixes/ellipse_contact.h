@@ -80,41 +80,59 @@ inline void penetration_function(const double *sa, const double *sb, const doubl
       gb * gb / (hb * hb * hb) + dn;
 }
 
-inline double penetration_value(const double *sa, const double *sb, const double *d, double phi)
-{
-  const double n[2] = {std::cos(phi), std::sin(phi)};
-  return std::sqrt(quad(sa, n, n)) + std::sqrt(quad(sb, n, n)) - d[0] * n[0] - d[1] * n[1];
-}
-
 static constexpr int SCAN = 16;            // directions of the scan for a new contact
 static constexpr int MAX_NEWTON = 40;
 
+// f at the unit normal n = (c, s)
+inline double penetration_value(const double *sa, const double *sb, const double *d, double c, double s)
+{
+  const double n[2] = {c, s};
+  return std::sqrt(quad(sa, n, n)) + std::sqrt(quad(sb, n, n)) - d[0] * c - d[1] * s;
+}
+
 // minimise f from phi (a lasting contact's normal) or, if guess is false, from
-// the best of a scan; false as soon as some direction has f <= 0 (separated)
+// the best of a scan; false as soon as some direction has f <= 0 (separated),
+// with that direction's angle in sep (the next step tries it first)
 inline bool penetration(const double *sa, const double *sb, const double *d, double phi, bool guess,
-                        Geometry &g)
+                        Geometry &g, double &sep)
 {
   const double pi = 3.14159265358979323846;
   if (!guess) {
-    phi = std::atan2(d[1], d[0]);
-    double best = penetration_value(sa, sb, d, phi);
-    if (best <= 0.0) return false;
-    const double phi_d = phi;
-    for (int k = 1; k < SCAN; k++) {
-      const double p = phi_d + 2.0 * pi * k / SCAN;
-      const double v = penetration_value(sa, sb, d, p);
-      if (v <= 0.0) return false;
-      if (v < best) best = v, phi = p;
+    // the scan turns the direction of d by 2 pi / SCAN at a time (no trigonometry)
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1]);
+    double c = len > 0.0 ? d[0] / len : 1.0, s = len > 0.0 ? d[1] / len : 0.0;
+    static const double cs = std::cos(2.0 * pi / SCAN), sn = std::sin(2.0 * pi / SCAN);
+    double best = penetration_value(sa, sb, d, c, s);
+    int kbest = 0;
+    for (int k = 1; best > 0.0 && k < SCAN; k++) {
+      const double c2 = c * cs - s * sn;
+      s = s * cs + c * sn;
+      c = c2;
+      const double v = penetration_value(sa, sb, d, c, s);
+      if (v < best) best = v, kbest = k;
+    }
+    phi = std::atan2(d[1], d[0]) + 2.0 * pi * kbest / SCAN;
+    if (best <= 0.0) {
+      sep = phi;
+      return false;
     }
   }
   const double max_step = pi / SCAN;
   double f, f1, f2;
   penetration_function(sa, sb, d, phi, f, f1, f2);
   for (int it = 0; it < MAX_NEWTON; it++) {
-    if (f <= 0.0) return false;
+    if (f <= 0.0) {
+      sep = phi;
+      return false;
+    }
     double step = (f2 > 0.0) ? -f1 / f2 : (f1 > 0.0 ? -max_step : max_step);
     if (step > max_step) step = max_step;
     if (step < -max_step) step = -max_step;
+    // converged: the error after this step is of order step^2 (Newton), below round-off
+    if (f2 > 0.0 && std::fabs(step) < 1e-8) {
+      phi += step;
+      break;
+    }
     // backtrack until f does not rise (Newton from far away may overshoot)
     double fn, f1n, f2n, p = phi + step;
     penetration_function(sa, sb, d, p, fn, f1n, f2n);
@@ -124,15 +142,17 @@ inline bool penetration(const double *sa, const double *sb, const double *d, dou
       penetration_function(sa, sb, d, p, fn, f1n, f2n);
     }
     phi = p, f = fn, f1 = f1n, f2 = f2n;
-    if (std::fabs(step) < 1e-13) break;
   }
-  if (f <= 0.0) return false;
   phi = std::remainder(phi, 2.0 * pi);
-  g.depth = f;
   g.phi = phi;
   g.n[0] = std::cos(phi);
   g.n[1] = std::sin(phi);
   const double ha = std::sqrt(quad(sa, g.n, g.n)), hb = std::sqrt(quad(sb, g.n, g.n));
+  g.depth = ha + hb - d[0] * g.n[0] - d[1] * g.n[1];
+  if (g.depth <= 0.0) {
+    sep = phi;
+    return false;
+  }
   g.pa[0] = (sa[0] * g.n[0] + sa[1] * g.n[1]) / ha;    // relative to c_A
   g.pa[1] = (sa[1] * g.n[0] + sa[2] * g.n[1]) / ha;
   g.pb[0] = -(sb[0] * g.n[0] + sb[1] * g.n[1]) / hb;   // relative to c_B

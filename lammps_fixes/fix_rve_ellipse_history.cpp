@@ -46,13 +46,13 @@ double *FixRVEEllipseHistory::add(int i, tagint j)
   double *r = rec[i];
   const int n = (int) r[0];
   if (n >= MAXC)
-    error->one(FLERR, "pair rve/ellipse: atom {} has more than {} contacts (the history holds {} per "
-               "atom); the packing is far too dense or the particles overlap deeply",
-               atom->tag[i], MAXC, MAXC);
+    error->one(FLERR, "pair rve/ellipse: atom {} has more than {} partners within its bounding circle "
+               "(the history holds {} per atom); the size ratio of the grains is too large or they "
+               "overlap deeply", atom->tag[i], MAXC, MAXC);
   double *e = &r[1 + NV * n];
   e[TAG] = (double) j;
   e[STAMP] = -1.0;
-  e[GAMMA] = e[ALPHA] = e[PHI] = 0.0;
+  e[GAMMA] = e[ALPHA] = e[PHI] = e[TOUCH] = 0.0;
   r[0] = n + 1;
   return e;
 }

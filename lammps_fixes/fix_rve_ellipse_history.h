@@ -17,9 +17,12 @@ namespace LAMMPS_NS {
 
 class FixRVEEllipseHistory : public Fix {
  public:
-  // one record: partner tag, evaluation stamp, gamma_e, alpha, normal angle phi
-  enum { TAG, STAMP, GAMMA, ALPHA, PHI, NV };
-  static constexpr int MAXC = 24;                    // records per atom
+  // one record: partner tag, evaluation stamp, gamma_e, alpha, normal angle phi,
+  // and whether the pair touches (1) or is apart with phi a separating normal (0):
+  // pairs whose bounding circles overlap keep a record, so the next step tries
+  // that normal first and a pair that stays apart costs one evaluation
+  enum { TAG, STAMP, GAMMA, ALPHA, PHI, TOUCH, NV };
+  static constexpr int MAXC = 40;                    // records per atom
   static constexpr int WIDTH = 1 + MAXC * NV;        // count, then records
 
   FixRVEEllipseHistory(class LAMMPS *, int, char **);
@@ -28,11 +31,18 @@ class FixRVEEllipseHistory : public Fix {
 
   // the record of atom i (local) with partner tag j, nullptr if none
   double *find(int i, tagint j) const;
-  // a new record (zero history) of atom i with partner j; errors out when full
+  // a new record (zero history, apart) of atom i with partner j; errors out when full
   double *add(int i, tagint j);
   // drop the records of local atoms 0..n-1 not stamped with `stamp`
   void prune(int n, double stamp);
   int count(int i) const { return (int) rec[i][0]; }
+  // the number of contacts of local atom i (records that touch)
+  int contacts(int i) const
+  {
+    int n = 0;
+    for (int m = 0; m < count(i); m++) n += rec[i][1 + NV * m + TOUCH] > 0.0;
+    return n;
+  }
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;

@@ -205,6 +205,12 @@ void PairRVEEllipse::compute(int eflag, int vflag)
   const double dt = update->dt;
   stamp += 1.0;
   ncontacts = 0;
+  rows.clear();
+  // the shape matrices of owned and ghost atoms, once per evaluation
+  const int nall = nlocal + atom->nghost;
+  shapes.resize(3 * (size_t) nall);
+  for (int i = 0; i < nall; i++) RVEEllipse::shape_matrix(ab[i][0], ab[i][1], quat[i], &shapes[3 * i]);
+  const double *shape = shapes.data();
 
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
@@ -220,24 +226,39 @@ void PairRVEEllipse::compute(int eflag, int vflag)
       const bool i_is_a = tag[i] < tag[j];
       const int A = i_is_a ? i : j, B = i_is_a ? j : i;
       const double d[2] = {i_is_a ? dx : -dx, i_is_a ? dy : -dy};
-      double sa[3], sb[3];
-      RVEEllipse::shape_matrix(ab[A][0], ab[A][1], quat[A], sa);
-      RVEEllipse::shape_matrix(ab[B][0], ab[B][1], quat[B], sb);
+      const double *sa = &shape[3 * A], *sb = &shape[3 * B];
       double *rec_i = history->find(i, tag[j]);
       double *rec_j = (j < nlocal) ? history->find(j, tag[i]) : nullptr;
-      Geometry g;
-      const bool guess = rec_i != nullptr;
-      if (!RVEEllipse::penetration(sa, sb, d, guess ? rec_i[FixRVEEllipseHistory::PHI] : 0.0, guess, g))
-        continue;
       if (!rec_i) rec_i = history->add(i, tag[j]);
       if (j < nlocal && !rec_j) rec_j = history->add(j, tag[i]);
+      Geometry g;
+      double sep = 0.0;
+      const bool touching = rec_i[FixRVEEllipseHistory::TOUCH] > 0.0;
+      bool apart = false;
+      if (!touching && rec_i[FixRVEEllipseHistory::STAMP] >= 0.0) {
+        // apart at the last step: is its separating normal still one?
+        const double p = rec_i[FixRVEEllipseHistory::PHI];
+        apart = RVEEllipse::penetration_value(sa, sb, d, std::cos(p), std::sin(p)) <= 0.0;
+        sep = p;
+      }
+      if (!apart) apart = !RVEEllipse::penetration(sa, sb, d, rec_i[FixRVEEllipseHistory::PHI], touching, g, sep);
+      if (apart) {
+        for (double *rec : {rec_i, rec_j}) {
+          if (!rec) continue;
+          rec[FixRVEEllipseHistory::STAMP] = stamp;
+          rec[FixRVEEllipseHistory::TOUCH] = 0.0;
+          rec[FixRVEEllipseHistory::GAMMA] = rec[FixRVEEllipseHistory::ALPHA] = 0.0;    // (4.31)
+          rec[FixRVEEllipseHistory::PHI] = sep;
+        }
+        continue;
+      }
       // contact point: midpoint of the deepest points; branch vectors from the centres
       const double ra[2] = {0.5 * (g.pa[0] + d[0] + g.pb[0]), 0.5 * (g.pa[1] + d[1] + g.pb[1])};
       const double rb[2] = {ra[0] - d[0], ra[1] - d[1]};
       const double wa = omega[A][2], wb = omega[B][2];
       const double u[2] = {v[B][0] - wb * rb[1] - v[A][0] + wa * ra[1],
                            v[B][1] + wb * rb[0] - v[A][1] - wa * ra[0]};
-      History h;
+      History h;    // zero for a new contact: an apart record holds none
       h.gamma_e = rec_i[FixRVEEllipseHistory::GAMMA];
       h.alpha = rec_i[FixRVEEllipseHistory::ALPHA];
       const Law &lw = law(type[A], type[B]);
@@ -249,6 +270,7 @@ void PairRVEEllipse::compute(int eflag, int vflag)
         rec[FixRVEEllipseHistory::GAMMA] = h.gamma_e;
         rec[FixRVEEllipseHistory::ALPHA] = h.alpha;
         rec[FixRVEEllipseHistory::PHI] = g.phi;
+        rec[FixRVEEllipseHistory::TOUCH] = 1.0;
       }
       ncontacts++;
       // force on B: fn n + ft t (t = e3 x n); on A the opposite
@@ -262,6 +284,11 @@ void PairRVEEllipse::compute(int eflag, int vflag)
         f[B][0] += fbx;
         f[B][1] += fby;
         torque[B][2] += rb[0] * fby - rb[1] * fbx;
+      }
+      if (A < nlocal) {
+        const double row[ROW] = {g.n[0], g.n[1], 0.0, r.fn, r.ft, x[A][0] + ra[0], x[A][1] + ra[1],
+                                 (double) tag[A], (double) tag[B]};
+        rows.insert(rows.end(), row, row + ROW);
       }
       if (evflag) {
         const double fix_ = i_is_a ? -fbx : fbx, fiy = i_is_a ? -fby : fby;

@@ -44,6 +44,11 @@ class PairRVEEllipse : public Pair {
   // check radius >= a >= b > 0 of local atoms of group bit (error names the atom)
   static void check_shapes(class LAMMPS *, const char *who, int groupbit);
   long contacts() const { return ncontacts; }
+  // the contacts of the last evaluation whose particle A (the smaller tag) this
+  // rank owns, so each contact is listed once over all ranks: ROW values each
+  enum { RNX, RNY, RNZ, RFN, RFT, RXC, RYC, RTAGA, RTAGB, ROW };
+  const std::vector<double> &contact_rows() const { return rows; }
+  FixRVEEllipseHistory *history_fix() const { return history; }
 
  protected:
   std::vector<RVEEllipse::Law> laws;
@@ -52,6 +57,8 @@ class PairRVEEllipse : public Pair {
   FixRVEEllipseHistory *history = nullptr;
   double stamp = 0.0;            // counts the force evaluations, marks live records
   long ncontacts = 0;            // contacts of the last evaluation (this rank, owned i)
+  std::vector<double> rows;      // contact_rows()
+  std::vector<double> shapes;    // S of every owned and ghost atom (xx, xy, yy), this evaluation
   void allocate();
 };
 

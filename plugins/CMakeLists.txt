@@ -49,7 +49,7 @@ target_link_libraries(rveplugin PRIVATE ${CMAKE_DL_LIBS})
 # build facts for `rvelab info`
 file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/build_info.json"
   "{\"lammps_version_num\": ${RVELAB_CLAIM_LAMMPS_VERSION_NUM}, \"lammps_version\": \"${LAMMPS_VERSION}\", "
-  "\"lammps_wheel\": \"${LAMMPS_WHEEL_VERSION}\", \"fix_styles\": [\"rve/linear\", \"rve/periodic\", \"rve/traction\", \"rve/relax\", \"rve/ellipse/wall\", \"rve/ellipse/history\"], \"pair_styles\": [\"rve/ellipse\"]}\n")
+  "\"lammps_wheel\": \"${LAMMPS_WHEEL_VERSION}\", \"fix_styles\": [\"rve/linear\", \"rve/periodic\", \"rve/traction\", \"rve/relax\", \"rve/ellipse/wall\", \"rve/ellipse/history\"], \"pair_styles\": [\"rve/ellipse\"], \"compute_styles\": [\"rve/ellipse/contacts\"]}\n")
 
 install(TARGETS rveplugin LIBRARY DESTINATION rvelab/plugins)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/build_info.json" DESTINATION rvelab/plugins)

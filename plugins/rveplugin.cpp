@@ -9,6 +9,7 @@
 #include "fix_rve_linear.h"
 #include "fix_rve_periodic.h"
 #include "fix_rve_relax.h"
+#include "compute_rve_ellipse_contacts.h"
 #include "fix_rve_ellipse_history.h"
 #include "fix_rve_ellipse_wall.h"
 #include "fix_rve_traction.h"
@@ -60,6 +61,11 @@ static Pair *ellipse_creator(LAMMPS *lmp)
   return new PairRVEEllipse(lmp);
 }
 
+static Compute *contacts_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new ComputeRVEEllipseContacts(lmp, argc, argv);
+}
+
 // The plugin's C++ classes depend on the exact layout of LAMMPS's classes, so
 // it refuses to register into any other LAMMPS version. The version is asked
 // through the C library interface, which is stable across versions.
@@ -103,6 +109,15 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   pair.creator.v1 = (lammpsplugin_factory1 *) &ellipse_creator;
   pair.handle = handle;
   (*register_plugin)(&pair, lmp);
+  lammpsplugin_t compute;
+  compute.version = RVELAB_LAMMPS_VERSION;
+  compute.style = "compute";
+  compute.name = "rve/ellipse/contacts";
+  compute.info = "contacts of pair rve/ellipse: counts per atom, normals and forces per contact";
+  compute.author = "rvelab developers";
+  compute.creator.v2 = (lammpsplugin_factory2 *) &contacts_creator;
+  compute.handle = handle;
+  (*register_plugin)(&compute, lmp);
 }
 
 // lets rvelab (Python) and tests ask which LAMMPS this plugin was built for

@@ -3,8 +3,15 @@
 import numpy as np
 import pytest
 
+from pathlib import Path
+
+import h5py
+
 from rvelab.ellipse_geometry import Ellipse, contact, curvature_radius, lens_area
-from rvelab.incline import drop_on_incline
+from rvelab.gravity import run_gravity
+from rvelab.scene import load_scene
+
+SCENES = Path(__file__).resolve().parents[1] / "inputs" / "scenes" / "thesis"
 
 
 def two_ellipses(lmp, ea, eb, law):
@@ -104,18 +111,20 @@ def test_separated_ellipses_do_not_touch(lmp):
 
 
 @pytest.fixture(scope="module")
-def incline():
-    """The thesis's incline (Boxes 3-4) with an ellipse a = 20, b = 10 and a disc of its area."""
-    return {"ellipse": drop_on_incline(20.0, 10.0), "disc": drop_on_incline(np.sqrt(200.0), np.sqrt(200.0))}
+def incline(tmp_path_factory):
+    """The thesis's incline scene (Boxes 3-4): an ellipse a = 20, b = 10 and a disc of its area."""
+    out = tmp_path_factory.mktemp("incline") / "incline.h5"
+    run_gravity(load_scene(SCENES / "ellipse-incline.toml"), out, progress=lambda line: None)
+    with h5py.File(out, "r") as h5:
+        return {name: h5["stages"][name][-1] for name in h5["stages"] if name != "configuration"}
 
 
 def test_ellipse_comes_to_rest_on_the_incline_askew(incline):
-    e = incline["ellipse"]
-    assert e.contact and e.speed < 1e-8
-    assert e.creep_per_1e4_steps < 1e-3  # the elastic-plastic tangential spring holds it (thesis 4.17-4.31)
-    assert 1.0 < abs(e.angle_to_plane) < 89.0  # "the principal axis is not parallel to the plane"
+    assert incline["wall_contacts"] >= 2 and incline["speed"][0] < 1e-8
+    assert incline["creep_per_1e4_steps"] < 1e-3  # the elastic-plastic tangential spring holds it (4.17-4.31)
+    assert 1.0 < abs(incline["angle_to_plane"]) < 89.0  # "the principal axis is not parallel to the plane"
+    assert abs(incline["travel"][0]) < 0.5 * 10.0
 
 
 def test_disc_of_equal_area_rolls_away(incline):
-    d = incline["disc"]
-    assert d.travel < -20.0 * d.semi_axes[1] and d.speed > 1.0  # the ellipse: 0.13 b
+    assert incline["travel"][1] < -20.0 * np.sqrt(200.0) and incline["speed"][1] > 1.0

@@ -38,6 +38,10 @@ def preflight(scene):
     Runs no LAMMPS and builds nothing.
     """
     fail = _failer(scene.path)
+    if scene.kind == "gravity":
+        from rvelab.preflight.gravity_plan import gravity_plan
+
+        return gravity_plan(scene, fail)
     plan = rve_plan(scene, fail)
     check_scene_timestep(scene, plan, fail)
     check_scene_penalties(scene, plan, fail)
@@ -77,6 +81,8 @@ def describe(scene, plan):
     if scene.kind == "fe2":
         lines.append(f"  macro        {plan.path}")
         lines.append(f"  constraint   P at every sampling point, on {cores(plan)}")
+    elif scene.kind == "gravity":
+        lines.append(f"  experiment   {scene['gravity']['experiment']}: {plan.path} ({plan.load_steps} stages)")
     else:
         lines.append(f"  constraints  {cons} (one after the other, one result group each)")
         lo, hi = plan.stretch

@@ -18,10 +18,11 @@ RUNNERS = {
     "granular": ("rvelab.driver", "run_scene"),
     "atomistic": ("rvelab.driver", "run_scene"),
     "fe2": ("rvelab.fe2.solver", "run_fe2"),
+    "gravity": ("rvelab.gravity", "run_gravity"),
 }
 
 #: result kind -> (module, function) of its overview plot ``f(result, png) -> png``; others: the default
-PLOTS = {"fe2": ("rvelab.fe2.plot", "plot_fe2")}
+PLOTS = {"fe2": ("rvelab.fe2.plot", "plot_fe2"), "gravity": ("rvelab.plot_grains", "plot_gravity")}
 DEFAULT_PLOT = ("rvelab.plot", "plot_result")
 
 ALLOW_CHANGES = ("with --resume: accept a scene changed in what cannot alter completed steps "

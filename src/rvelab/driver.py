@@ -71,9 +71,12 @@ def run_scene(scene, out, resume=False, progress=print, allow_changes=False):
                     check_finite(record, f"scene {scene.name}, constraint {c}, load step {k}")
                     record.update(F=f, wall_time=time.perf_counter() - t0)
                     rve.write_restart(restart_file(work, c, k))
-                    with res.step():  # the step's rows and its relaxation history, or nothing
+                    config = record.pop("configuration", None)
+                    with res.step():  # the step's rows, relaxation history and configuration, or nothing
                         if history is not None:
                             res.put(f"{c}/relaxation/{k:05d}", history)
+                        for name, value in (config or {}).items():
+                            res.put(f"{c}/configuration/{k:05d}/{name}", value)
                         res.append(c, record)
                     old = restart_file(work, c, k - 1)
                     if old.exists():

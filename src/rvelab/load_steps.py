@@ -18,6 +18,8 @@ from rvelab.errors import ContactLossWarning, RVEError
 
 #: bins of the contact-normal rose over [0, pi)
 ROSE_BINS = 18
+#: load steps between two stored particle configurations (the pictures of a run), by default
+CONFIGURATION_EVERY = 10
 
 
 def load_plane(scene):
@@ -31,19 +33,71 @@ def load_plane(scene):
 def contact_fabric(lmp, plane):
     """Fabric tensor sum n (x) n / N_c of the contact normals, and their orientation
     histogram in ``plane`` (ROSE_BINS bins over [0, pi): a contact has no sign).
-    Contacts are the pairs closer than the sum of their radii, on this rank."""
-    from lammps import LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+    Contacts are those of ``compute rvelab_pairs`` on this rank: the pairs closer
+    than the sum of their radii (its first three columns the branch vectors), or
+    the contacts of ellipses (its first three columns the normals)."""
+    from lammps import LMP_SIZE_COLS, LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
     n = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS)
     if not n:
         return np.zeros((3, 3)), np.zeros(ROSE_BINS)
-    d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 3)
-    nrm = d / np.linalg.norm(d, axis=1, keepdims=True)
+    cols = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_COLS)
+    d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, cols)
+    return _fabric(d[:, :3], plane)
+
+
+def _fabric(directions, plane):
+    """Fabric tensor and rose (over [0, pi) in ``plane``) of unsigned directions."""
+    nrm = directions / np.linalg.norm(directions, axis=1, keepdims=True)
     fabric = nrm.T @ nrm / len(nrm)
     i, j = plane
     angle = np.mod(np.arctan2(nrm[:, j], nrm[:, i]), np.pi)
     rose, _ = np.histogram(angle, bins=ROSE_BINS, range=(0.0, np.pi))
     return fabric, rose.astype(float)
+
+
+def configuration(lmp, particles):
+    """The particles and contacts of this state, for the pictures (:mod:`rvelab.plot_grains`).
+
+    ``x`` (N, 3) by tag; ``shape`` (N, 2): the semi-axes (ellipses) or the radius twice;
+    ``theta`` (N,) the angle of the long axis; ``contacts`` (C, 4): tag A, tag B, the
+    normal and the tangential contact force (discs: the pair force, 0), on this rank.
+    """
+    from lammps import LMP_SIZE_COLS, LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+    n = lmp.get_natoms()
+    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(n * 3,)).reshape(n, 3).copy()
+    out = {"x": x}
+    rows = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS) or 0
+    if particles == "ellipse":
+        q = np.ctypeslib.as_array(lmp.gather_atoms("quat", 1, 4), shape=(n * 4,)).reshape(n, 4)
+        out["theta"] = 2.0 * np.arctan2(q[:, 3], q[:, 0])
+        out["shape"] = np.ctypeslib.as_array(lmp.gather("d2_ellipse", 1, 2), shape=(n * 2,)).reshape(n, 2).copy()
+        contacts = np.zeros((0, 4))
+        if rows:
+            cols = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_COLS)
+            d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, cols)
+            contacts = d[:, [7, 8, 3, 4]]
+    else:
+        r = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1), shape=(n,))
+        out["theta"] = np.zeros(n)
+        out["shape"] = np.stack([r, r], axis=1)
+        contacts = np.zeros((0, 4))
+        if rows:
+            tags = np.array(lmp.numpy.extract_compute("rvelab_pair_tags", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 2)
+            force = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 4)[:, 3]
+            contacts = np.column_stack([tags, np.abs(force), np.zeros(len(force))])
+    out["contacts"] = contacts
+    return out
+
+
+def orientation_fabric(lmp):
+    """Ellipses: fabric tensor sum m (x) m / N and rose (over [0, pi), in the x-y plane) of the
+    grains' long axes m, from their quaternions (all ranks)."""
+    n = lmp.get_natoms()
+    q = np.ctypeslib.as_array(lmp.gather_atoms("quat", 1, 4), shape=(n * 4,)).reshape(n, 4)
+    theta = 2.0 * np.arctan2(q[:, 3], q[:, 0])
+    return _fabric(np.stack([np.cos(theta), np.sin(theta), np.zeros(n)], axis=1), (0, 1))
 
 
 def check_finite(record, where):
@@ -92,6 +146,7 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
 
     relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], rve.where)
     plane = load_plane(scene)
+    every = scene["output"]["configuration_every"] if scene.has("output") else CONFIGURATION_EVERY
     contacts = None
     if frame:
         from rvelab.contacts import FrameContacts
@@ -108,6 +163,11 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
                       converged=float(r.converged), potential_energy=rve.get_property("potential_energy"),
                       coordination=lmp.extract_compute("rvelab_z", 0, 0), fabric=fabric, rose=rose,
                       relax_steps=r.steps)
+        if rve.particles == "ellipse":
+            axes_fabric, axes_rose = orientation_fabric(lmp)
+            record.update(orientation_fabric=axes_fabric, orientation_rose=axes_rose)
+        if every and k % every == 0:
+            record["configuration"] = configuration(lmp, rve.particles)
         if contacts is not None:
             per_atom = contacts.counts(lmp)
             without, lost = contacts.update(per_atom)

@@ -277,11 +277,21 @@ def overview_figure(result):
 
 
 def plot_result(result, png=None):
-    """Write the overview of a scene's result (:func:`overview_figure`) as a PNG; returns its path."""
+    """Write the overview of a scene's result (:func:`overview_figure`) as a PNG; returns its path.
+
+    A 2D granular result with stored configurations also gets ``<png>-grains.png``: the
+    grains and force chains of every constraint (:func:`rvelab.plot_grains.plot_rve_states`).
+    """
+    from rvelab.plot_grains import plot_rve_states
+
     png = Path(png or Path(result).with_suffix(".png"))
     fig = overview_figure(result)
     import matplotlib.pyplot as plt
 
     fig.savefig(png, dpi=110)
     plt.close(fig)
+    with h5py.File(result, "r") as h5:
+        planar = int(h5.attrs.get("dimension", 3)) == 2
+    if planar:
+        plot_rve_states(result, png.with_name(png.stem + "-grains.png"))
     return png

@@ -52,8 +52,26 @@ class QuasiStatic:
         self.p, self.dt, self.seed, self.where = relax, timestep, seed, where
 
     def setup(self, lmp):
-        """Integrator, kinetic-energy computes and (Cundall) damping."""
-        lines = ["compute rvelab_ke all ke", "compute rvelab_erot all erotate/sphere"]
+        """Integrator, kinetic-energy computes and (Cundall) damping.
+
+        Ellipses (``atom_style bpm/sphere`` with ``d2_ellipse``): the rotational energy
+        with their moment of inertia m (a^2 + b^2) / 4; only the thesis's integrator
+        (``fix rve/relax``) turns their quaternions with that inertia.
+        """
+        from rvelab.errors import SetupError
+        from rvelab.particle_kinds import restart_kind
+
+        ellipses = restart_kind(lmp) == "ellipse"
+        lines = ["compute rvelab_ke all ke"]
+        if ellipses:
+            lines += ["compute rvelab_wz all property/atom omegaz",
+                      "variable rvelab_erot_atom atom 0.125*mass*(d2_ellipse[1]^2+d2_ellipse[2]^2)*c_rvelab_wz^2",
+                      "compute rvelab_erot all reduce sum v_rvelab_erot_atom"]
+            if self.p["method"] == "cundall":
+                raise SetupError(f"{self.where}: [relax] method cundall integrates with fix nve/sphere, which "
+                                 f"does not turn the ellipses' quaternions; use method = \"thesis\"")
+        else:
+            lines.append("compute rvelab_erot all erotate/sphere")
         if self.p["method"] == "cundall":
             g = float(self.p["cundall"])
             lines += ["fix rvelab_nve all nve/sphere", f"fix {FIX} all damping/cundall {g!r} {g!r}"]

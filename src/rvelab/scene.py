@@ -32,7 +32,7 @@ from rvelab.statistics import DRIFT_MIN_BLOCKS
 SCHEMA = {
     "scene": {
         "name": (str, REQUIRED),
-        "kind": (str, REQUIRED),  # granular | atomistic
+        "kind": (str, REQUIRED),  # granular | atomistic | fe2 | gravity
         "description": (str, ""),
         "units": (str, "lj"),
         "timestep": ((int, float), REQUIRED),
@@ -46,6 +46,7 @@ SCHEMA = {
         "dimension": (int, 3),
         "particles": (int, 0),
         "radii": (list, []),
+        "aspect_ratio": (list, []),  # [lo, hi] of a/b: elliptical grains (2D); empty: discs or spheres
         "packing_fraction": ((int, float), 0.0),
         "shape": (str, "cell"),
         "density": ((int, float), 1.0),
@@ -56,7 +57,7 @@ SCHEMA = {
         "frame": (str, ""),
     },
     "contact": {
-        "model": (str, REQUIRED),  # hertz (3D) | hooke (2D)
+        "model": (str, REQUIRED),  # hertz (3D) | hooke (2D) | ellipse (2D elliptical grains)
         "youngs_modulus": ((int, float), 0.0),  # hertz
         "poisson": ((int, float), 0.3),  # hertz
         "normal_stiffness": ((int, float), 0.0),  # hooke
@@ -64,6 +65,9 @@ SCHEMA = {
         "friction_angle": ((int, float), REQUIRED),  # degrees
         "normal_damping": ((int, float), 0.5),
         "tangential_damping": ((int, float), 0.5),
+        "hardening": ((int, float), 0.0),  # ellipse: h of the cohesion h alpha (4.21, 5.1)
+        "contact_damping": ((int, float), 0.0),  # ellipse: alpha_c (5.4)
+        "measure": (str, "area"),  # ellipse: the thesis's a/l (4.15) or the depth
     },
     "potential": {
         "style": (str, REQUIRED),  # eam/alloy | morse | lj/cut
@@ -116,9 +120,23 @@ SCHEMA = {
         "ftol": ((int, float), 1e-8),
         "max_iterations": (int, 5000),
     },
+    "gravity": {  # kind gravity: the thesis's examples without a frame (rvelab.gravity)
+        "experiment": (str, REQUIRED),  # incline | heap
+        "g": ((int, float), 9.81),
+        "alpha_g": ((int, float), 1.0),  # Box 4: global damping
+        "slope": ((int, float), 25.0),  # incline: degrees
+        "tilt": ((int, float), 30.0),  # incline: the long axis against the plane at the drop, degrees
+        "semi_axes": (list, [20.0, 10.0]),  # incline: the ellipse (the disc has its area)
+        "steps": (int, 20000),  # incline: the drop
+        "creep_steps": (int, 10000),  # incline: at rest, the creep measured over these
+        "column": (list, [1.0, 1.5]),  # heap: width and height of the column, relative
+        "wall_steps": (int, 20000),  # heap: settling between the walls
+        "times": (list, [75.0, 375.0, 750.0]),  # heap: stages after the walls went (Fig. 33)
+    },
     "output": {
         "dump_every": (int, 0),  # 0: no trajectory dump
         "rve_snapshots": (int, 4),  # fe2: RVEs whose particle positions are stored every load step
+        "configuration_every": (int, 10),  # granular: particles and contacts stored every n load steps (0: never)
     },
     # the FE² sections ([micro], [macro], [coupling]) live with FE²: rvelab.fe2.scene.SCHEMA
 }
@@ -136,7 +154,7 @@ RULES = {
     "scene": {
         "name": Rule(lambda v: bool(v.strip()) and not any(c in v for c in "/\\") and v not in (".", ".."),
                      "a non-empty name without '/' (it names the result file)"),
-        "kind": choice("granular", "atomistic", "fe2"),
+        "kind": choice("granular", "atomistic", "fe2", "gravity"),
         "description": text(),
         "units": choice(*UNIT_STYLES),
         "timestep": number(gt=0),
@@ -153,6 +171,9 @@ RULES = {
         "radii": Rule(lambda v: (len(v) == 2 and all(isinstance(r, (int, float)) and not isinstance(r, bool)
                                                     for r in v) and 0 < v[0] <= v[1]),
                       "[r_min, r_max] with 0 < r_min <= r_max"),
+        "aspect_ratio": Rule(lambda v: (len(v) == 2 and all(isinstance(r, (int, float)) and not isinstance(r, bool)
+                                                           for r in v) and 1 <= v[0] <= v[1]),
+                             "[lo, hi] with 1 <= lo <= hi (a/b of an ellipse is at least 1)"),
         "packing_fraction": number(gt=0, lt=1),
         "shape": choice("cell", "circle"),
         "density": number(gt=0),
@@ -163,7 +184,7 @@ RULES = {
         "frame": filename(),
     },
     "contact": {
-        "model": choice("hertz", "hooke"),
+        "model": choice("hertz", "hooke", "ellipse"),
         "youngs_modulus": number(ge=0),
         "poisson": number(ge=0, lt=0.5, why="Poisson's ratio"),
         "normal_stiffness": number(ge=0),
@@ -171,6 +192,9 @@ RULES = {
         "friction_angle": number(ge=0, lt=90, why="degrees"),
         "normal_damping": number(ge=0),
         "tangential_damping": number(ge=0),
+        "hardening": number(ge=0),
+        "contact_damping": number(ge=0),
+        "measure": choice("area", "depth"),
     },
     "potential": {
         "style": choice("eam/alloy", "morse", "lj/cut"),
@@ -226,9 +250,25 @@ RULES = {
         "ftol": number(ge=0),
         "max_iterations": count(1),
     },
+    "gravity": {
+        "experiment": choice("incline", "heap"),
+        "g": number(gt=0),
+        "alpha_g": number(ge=0, why="the global damping C = alpha_g M"),
+        "slope": number(ge=0, lt=90, why="degrees"),
+        "tilt": number(gt=-90, lt=90, why="degrees"),
+        "semi_axes": numbers((2,), gt=0, allowed="[a, b] with a >= b > 0"),
+        "steps": count(1),
+        "creep_steps": count(1),
+        "column": numbers((2,), gt=0, allowed="[width, height] > 0"),
+        "wall_steps": count(0),
+        "times": Rule(lambda v: bool(v) and all(isinstance(t, (int, float)) and not isinstance(t, bool) and t > 0
+                                                for t in v) and list(v) == sorted(set(v)),
+                      "increasing times > 0"),
+    },
     "output": {
         "dump_every": count(0, "0: no trajectory dump"),
         "rve_snapshots": count(0),
+        "configuration_every": count(0, "0: no particle configurations in the result"),
     },
 }
 RULES.update(FE2_RULES)
@@ -239,6 +279,7 @@ KIND_SECTIONS = {
     "atomistic": {"required": {"scene", "build", "potential", "constraints", "load"},
                   "allowed": {"md", "static", "output"}},
     "fe2": FE2_SECTIONS,
+    "gravity": {"required": {"scene", "contact", "gravity"}, "allowed": {"build", "output"}},
 }
 
 
@@ -368,6 +409,9 @@ def _check_values(s, path):
     if sc["kind"] == "fe2":
         _check_fe2(s, path)
         return
+    if sc["kind"] == "gravity":
+        _check_gravity(s, path)
+        return
     runs = s["constraints"]["run"]
     if not runs or any(c not in ("D", "P", "S") for c in runs) or len(set(runs)) != len(runs):
         _fail(path, f"[constraints] run must list distinct constraints among D, P, S, got {runs}")
@@ -386,8 +430,8 @@ def _check_values(s, path):
             _fail(path, f"[relax] method must be thesis or cundall, got {r['method']!r}")
         if not 0 < r["tol"] < 1:
             _fail(path, f"[relax] tol must be in (0, 1), got {r['tol']}")
-    if "contact" in s and s["contact"]["model"] not in ("hertz", "hooke"):
-        _fail(path, f"[contact] model must be hertz or hooke, got {s['contact']['model']!r}")
+    if "contact" in s and s["contact"]["model"] not in ("hertz", "hooke", "ellipse"):
+        _fail(path, f"[contact] model must be hertz, hooke or ellipse, got {s['contact']['model']!r}")
     if "md" in s and s["md"]["thermostat"] not in ("langevin", "nose-hoover", "none"):
         _fail(path, f"[md] thermostat must be langevin, nose-hoover or none, got {s['md']['thermostat']!r}")
     if "potential" in s:
@@ -399,6 +443,35 @@ def _check_values(s, path):
     if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "table"):
         _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth or table, "
                     f"got {s['load']['path']!r}")
+
+
+def _check_gravity(s, path):
+    """Values of a gravity scene (:mod:`rvelab.gravity`); [build] gets its defaults if absent."""
+    if "build" not in s:
+        s["build"] = {key: default for key, (_, default) in SCHEMA["build"].items()}
+    g, b = s["gravity"], s["build"]
+    if s["contact"]["model"] != "ellipse":
+        _fail(path, f"[contact] model of a gravity scene must be ellipse (its grains), got {s['contact']['model']!r}")
+    if g["experiment"] == "incline":
+        a, b_minor = (g["semi_axes"] + [0, 0])[:2]
+        if not (isinstance(a, (int, float)) and isinstance(b_minor, (int, float)) and a >= b_minor > 0):
+            _fail(path, f"[gravity] semi_axes must be [a, b] with a >= b > 0 (aspect ratio a/b >= 1), "
+                        f"got {g['semi_axes']}")
+    elif g["experiment"] == "heap":
+        if b["builder"] != "granular" or not b["aspect_ratio"]:
+            _fail(path, "[build] a heap needs builder = \"granular\" with particles, radii, aspect_ratio and "
+                        "packing_fraction (its grains, packed into the column)")
+        b["dimension"] = 2
+
+
+def _ellipse_rve(s):
+    """True if the scene's RVE is of ellipses, False if not, None if only its data file would say."""
+    b = s["build"]
+    if b["setup"]:
+        return GRANULAR.get(b["setup"], {}).get("packing", {}).get("grains") == "ellipses"
+    if b["builder"]:
+        return bool(b["aspect_ratio"])
+    return None
 
 
 def _setup_dimension(name):
@@ -418,7 +491,7 @@ def _check_combinations(s, raw, path):
 
     sc, b, kind = s["scene"], s["build"], s["scene"]["kind"]
     # -- the unit style against the model
-    if kind == "granular" and sc["units"] != "lj":
+    if kind in ("granular", "gravity") and sc["units"] != "lj":
         fail(f"[scene] units: a granular scene uses lj units (its contact laws, builders and stresses are "
              f"written for them), got {sc['units']!r}")
     if "potential" in s and s["potential"]["style"] == "eam/alloy" and sc["units"] != "metal":
@@ -442,6 +515,9 @@ def _check_combinations(s, raw, path):
                  f"(granular: builder = \"granular\"; atomistic: builder = \"fcc_cube\")")
         if b["builder"] == "granular":
             dim = b["dimension"]
+            if b["aspect_ratio"] and dim != 2:
+                fail(f"[build] aspect_ratio makes elliptical grains, which are 2D only (3D non-spherical "
+                     f"grains are out of scope), but dimension is {dim}")
             for key in ("particles", "radii", "packing_fraction"):
                 if not given("build", key):
                     fail(f"[build] builder granular needs '{key}'")
@@ -451,6 +527,7 @@ def _check_combinations(s, raw, path):
                      f"jams before it), got {b['packing_fraction']}")
             if b["shape"] == "circle" and dim != 2:
                 fail(f"[build] shape 'circle' is a 2D RVE, but dimension is {dim}")
+
         else:
             dim = 3
             for key in ("cells", "lattice_constant"):
@@ -475,8 +552,17 @@ def _check_combinations(s, raw, path):
                 fail(f"[contact] normal_damping of hertz with youngs_modulus (damping tsuji: a coefficient "
                      f"of restitution) must be in [0, 1], got {c['normal_damping']}")
         elif not (c["normal_stiffness"] > 0 and c["tangential_stiffness"] > 0):
-            fail(f"[contact] hooke needs normal_stiffness and tangential_stiffness > 0, got "
+            fail(f"[contact] {c['model']} needs normal_stiffness and tangential_stiffness > 0, got "
                  f"{c['normal_stiffness']} and {c['tangential_stiffness']}")
+        ellipses = _ellipse_rve(s)
+        if c["model"] == "ellipse" and "relax" in s and s["relax"]["method"] == "cundall":
+            fail("[relax] method cundall integrates with fix nve/sphere, which does not turn the ellipses' "
+                 "quaternions; ellipses take method = \"thesis\" (fix rve/relax)")
+        if ellipses is not None and ellipses != (c["model"] == "ellipse"):
+            fail(f"[contact] model {c['model']!r} does not fit the RVE: "
+                 + ("its grains are ellipses, which take model = \"ellipse\"" if ellipses else
+                    "model ellipse needs elliptical grains ([build] aspect_ratio, an ellipses setup or an "
+                    "ellipse data file)"))
     if "potential" in s:
         p = s["potential"]
         if p["style"] == "eam/alloy" and not p["elements"]:

@@ -24,7 +24,7 @@ def build_rve(scene):
     b, seed = scene["build"], scene["scene"]["seed"]
     if b["setup"]:
         if b["setup"] in build.GRANULAR:
-            return build.granular_setup(b["setup"], seed=seed)
+            return build.granular_setup(b["setup"], seed=seed, density=b["density"])
         if b["setup"] in build.CRYSTAL:
             kw = {"mass": b["mass"]}
             if b["lattice_constant"]:
@@ -35,8 +35,12 @@ def build_rve(scene):
     if b["builder"] == "granular":
         if len(b["radii"]) != 2:
             raise SetupError(f"scene {scene.path}: [build] radii must be [r_min, r_max], got {b['radii']}")
-        packing = build.periodic_packing(b["particles"], tuple(b["radii"]), b["packing_fraction"],
-                                         dimension=b["dimension"], seed=seed)
+        if b["aspect_ratio"]:
+            packing = build.ellipse_packing(b["particles"], tuple(b["radii"]), tuple(b["aspect_ratio"]),
+                                            b["packing_fraction"], seed=seed)
+        else:
+            packing = build.periodic_packing(b["particles"], tuple(b["radii"]), b["packing_fraction"],
+                                             dimension=b["dimension"], seed=seed)
         return build.granular_rve(packing, shape=b["shape"], density=b["density"])
     if b["builder"] == "fcc_cube":
         return build.fcc_cube(b["cells"], b["lattice_constant"], mass=b["mass"])
@@ -101,13 +105,21 @@ def scene_rve(scene, c, data, frame, work, done=0):
     if cons[f"penalty_{c}"]:
         _check_penalty(rve, scene, c)
     tail = []
-    if granular:
+    ellipses = rve.particles == "ellipse"
+    if ellipses:  # the pair style's own contacts: a bounding-circle overlap is not one
+        tail += ["compute rvelab_contacts all rve/ellipse/contacts",
+                 "compute rvelab_z all reduce ave c_rvelab_contacts",
+                 "compute rvelab_pairs all rve/ellipse/contacts"]
+    elif granular:
         tail += ["compute rvelab_contacts all contact/atom",
                  "compute rvelab_z all reduce ave c_rvelab_contacts",
-                 "compute rvelab_pairs all pair/local dx dy dz cutoff radius"]
+                 "compute rvelab_pairs all pair/local dx dy dz force cutoff radius",
+                 "compute rvelab_pair_tags all property/local patom1 patom2 cutoff radius"]
     every = scene["output"]["dump_every"] if scene.has("output") else 0
     if every:
         cols = "id type radius x y z vx vy vz" if granular else "id type x y z vx vy vz"
+        if ellipses:  # shape and orientation for OVITO (aspherical particles) and MDAnalysis
+            cols += " d2_ellipse[1] d2_ellipse[2] quatw quati quatj quatk"
         tail += [f"dump rvelab_dump all custom {every} {work / f'{c}.lammpstrj'} {cols}",
                  "dump_modify rvelab_dump append yes"]
     rve.command(tail)

@@ -57,8 +57,8 @@ def _insert(bounding, lengths, rng, tries=20000):
     return x
 
 
-def ellipse_packing(n, radii, aspect_ratio, packing_fraction, *, seed=0, aspect=None, stiffness=1000.0,
-                    compress_steps=20000, relax_steps=10000, overlap_tol=OVERLAP_TOL):
+def ellipse_packing(n, radii, aspect_ratio, packing_fraction, *, seed=0, aspect=None, volume=None,
+                    stiffness=1000.0, compress_steps=20000, relax_steps=10000, overlap_tol=OVERLAP_TOL):
     """Polydisperse periodic packing of ellipses at a target solid (area) fraction.
 
     Parameters
@@ -75,6 +75,10 @@ def ellipse_packing(n, radii, aspect_ratio, packing_fraction, *, seed=0, aspect=
         Seed of the shapes, insertion and orientations.
     aspect : (float, float), optional
         Relative edge lengths of the rectangular cell (default square).
+    volume : float, optional
+        Area of the periodic cell: all lengths are then scaled by one factor so
+        that the drawn grains fill exactly this area at ``packing_fraction``
+        (``radii`` give the shapes' spread, the summary the scaled radii).
     stiffness : float
         Normal stiffness of the repulsion (force per overlap, lengths in units of r_max).
     compress_steps, relax_steps : int
@@ -110,6 +114,10 @@ def ellipse_packing(n, radii, aspect_ratio, packing_fraction, *, seed=0, aspect=
     ab, theta = _draw(int(n), (rmin / rmax, 1.0), (lo, hi), rng)  # lengths in units of r_max
     cell_aspect = np.ones(2) if aspect is None else np.asarray(aspect, float)
     area = np.pi * np.prod(ab, axis=1).sum()
+    if volume is not None:
+        if not volume > 0:
+            raise SetupError(f"{name}: volume must be > 0, got {volume}")
+        rmax = float(np.sqrt(volume * packing_fraction / area))  # the length unit that gives this area
 
     def box(phi):
         return cell_aspect * np.sqrt(area / phi / np.prod(cell_aspect))
@@ -128,6 +136,7 @@ def ellipse_packing(n, radii, aspect_ratio, packing_fraction, *, seed=0, aspect=
                       seed=int(seed), semi_axes=ab * rmax, orientations=theta)
     overlap = max_ellipse_overlap_periodic(packing)
     packing.info = {"compress_steps": int(compress_steps), "relax_steps": int(relax_steps),
+                    "size_scale": rmax if volume is not None else 1.0,
                     "kinetic_energy_after_relax": ke, "max_overlap": overlap, "overlap_tol": float(overlap_tol),
                     "target_packing_fraction": float(packing_fraction),
                     "packing_method": "bounding-circle insertion, fix deform compression under damped "

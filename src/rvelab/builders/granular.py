@@ -536,6 +536,8 @@ def _circle_rve(packing, radius, density, base):
         "circle_radius": float(radius),
         "packing_fraction_rve": float((v[:nb].sum() + 0.5 * v[nb:].sum()) / volume),
         "max_overlap_rve": _rve_overlap(packing, x, order),
+        "frame_offset": float(np.std(rho[frame] - radius) / np.mean(packing.semi_axes[:, 1] if packing.ellipses
+                                                                    else r)),
     })
     origin = (float(centre[0]), float(centre[1]), 0.0)
     fr = Frame(2, [RVEInfo(volume=volume, origin=origin, tag_range=(1, len(x)))], tags=tags, area=area,

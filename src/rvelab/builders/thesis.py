@@ -38,6 +38,38 @@ GRANULAR = {
         "rve": {"shape": "cell", "wave": (0.08, 0.08)},
         "thesis": {"atoms": 187, "frame": 54, "porosity": 0.17},
     },
+    "ellipses-256": {
+        "section": "5.3.1",
+        "description": "2D rectangular periodic RVE of ellipses, |V| = 387576.34, rho = 0.84",
+        "packing": {"grains": "ellipses", "dimension": 2, "n": 222, "radii": (10.0, 31.0), "aspect_ratio": (1.2, 3.1),
+                    "packing_fraction": 0.84, "volume": 387576.34},
+        "rve": {"shape": "cell"},
+        "thesis": {"atoms": 256, "frame": 56, "volume": 387576.34, "packing_fraction": 0.84, "void_ratio": 0.19},
+    },
+    "ellipses-305-circle": {
+        "section": "5.3.3",
+        "description": "2D circular RVE of ellipses (D and S only), |V| = 442704, rho = 0.85",
+        "packing": {"grains": "ellipses", "dimension": 2, "n": 480, "radii": (10.0, 31.0), "aspect_ratio": (1.2, 3.1),
+                    "packing_fraction": 0.85, "volume": 1.75 * 442704.0},
+        "rve": {"shape": "circle", "circle_radius": (442704.0 / 3.141592653589793) ** 0.5},
+        "thesis": {"atoms": 305, "frame": 59, "volume": 442704.0, "packing_fraction": 0.85, "void_ratio": 0.18},
+    },
+    "ellipses-161-circle": {
+        "section": "5.3.3",
+        "description": "2D circular RVE of ellipses (D and S only), |V| = 220999.26, rho = 0.85",
+        "packing": {"grains": "ellipses", "dimension": 2, "n": 256, "radii": (10.0, 31.0), "aspect_ratio": (1.2, 3.1),
+                    "packing_fraction": 0.85, "volume": 1.9 * 220999.26},
+        "rve": {"shape": "circle", "circle_radius": (220999.26 / 3.141592653589793) ** 0.5},
+        "thesis": {"atoms": 161, "frame": 42, "volume": 220999.26, "packing_fraction": 0.85, "void_ratio": 0.18},
+    },
+    "ellipses-187-wavy": {
+        "section": "5.3.4",
+        "description": "2D periodic RVE of ellipses with curved sides, |V| = 262440, rho = 0.83",
+        "packing": {"grains": "ellipses", "dimension": 2, "n": 157, "radii": (10.0, 31.0), "aspect_ratio": (1.2, 3.1),
+                    "packing_fraction": 0.83, "volume": 262440.0},
+        "rve": {"shape": "cell", "wave": (0.08, 0.08)},
+        "thesis": {"atoms": 187, "frame": 54, "volume": 262440.0, "packing_fraction": 0.83, "void_ratio": 0.20},
+    },
     "spheres-513": {
         "section": "5.4.1, Box 7",
         "description": "3D cubic periodic RVE, radii 37-60.5, packing fraction 0.50",
@@ -103,11 +135,13 @@ def _with_thesis(rve, name, setup):
     return rve
 
 
-def granular_setup(name, seed=1, **overrides):
+def granular_setup(name, seed=1, density=1.0, **overrides):
     """Build one of the thesis-like granular setups (:data:`GRANULAR`).
 
-    ``overrides`` replace packing parameters (``n``, ``compress_steps`` ...).
+    ``density``: the particles' (mass per volume, in 2D per area); ``overrides``
+    replace packing parameters (``n``, ``compress_steps`` ...).
     """
+    from rvelab.builders.ellipses import ellipse_packing
     from rvelab.builders.granular import granular_rve, periodic_packing
     from rvelab.errors import SetupError
 
@@ -116,8 +150,13 @@ def granular_setup(name, seed=1, **overrides):
     setup = GRANULAR[name]
     kw = dict(setup["packing"])
     kw.update(overrides)
-    packing = periodic_packing(kw.pop("n"), kw.pop("radii"), kw.pop("packing_fraction"), seed=seed, **kw)
-    return _with_thesis(granular_rve(packing, **setup["rve"]), name, setup)
+    if kw.pop("grains", "discs") == "ellipses":
+        kw.pop("dimension")
+        packing = ellipse_packing(kw.pop("n"), kw.pop("radii"), kw.pop("aspect_ratio"), kw.pop("packing_fraction"),
+                                  seed=seed, **kw)
+    else:
+        packing = periodic_packing(kw.pop("n"), kw.pop("radii"), kw.pop("packing_fraction"), seed=seed, **kw)
+    return _with_thesis(granular_rve(packing, density=density, **setup["rve"]), name, setup)
 
 
 def crystal_setup(name, **overrides):
@@ -149,6 +188,9 @@ def counts_table(rve):
         rows.append(("porosity", round(1 - s["packing_fraction"], 4), thesis["porosity"]))
     if "packing_fraction" in thesis:
         rows.append(("packing_fraction", round(s["packing_fraction"], 4), thesis["packing_fraction"]))
+    for key in ("volume", "void_ratio"):
+        if key in thesis:
+            rows.append((key, round(s["volume"] if key == "volume" else s[key], 4), thesis[key]))
     return rows
 
 

@@ -45,8 +45,10 @@ def _read_data_summary(path, fail):
 
     Only what the checks need: the ``N atoms`` header line (required), the
     ``Masses`` section and the ``Atoms`` rows (``atom_style sphere``: ``id type
-    diameter density x y z``; ``atomic``: ``id type x y z``). What cannot be
-    read is None; LAMMPS reads the file itself later and names its errors.
+    diameter density x y z``; ``bpm/sphere`` ellipses: ``id mol type diameter
+    density x y z`` with the minor radii of the ``Ellipses`` section as the
+    radii; ``atomic``: ``id type x y z``). What cannot be read is None; LAMMPS
+    reads the file itself later and names its errors.
     """
     try:
         with open(path, "rb") as fh:
@@ -71,12 +73,12 @@ def _read_data_summary(path, fail):
         fail(f"[build] data file {path}: no 'N atoms' line (N >= 1) in its header: not a LAMMPS data file")
     masses, radii, by_tag = None, None, None
     try:
-        section, style, type_mass, sphere, atomic = None, "", {}, [], []
+        section, style, type_mass, sphere, atomic, minor = None, "", {}, [], [], []
         for line in lines[1:]:
             words = line.split("#", 1)[0].split()
             if not words:
                 continue
-            if words[0] in ("Atoms", "Masses", "Velocities", "Bonds", "Angles"):
+            if words[0] in ("Atoms", "Masses", "Velocities", "Bonds", "Angles", "Ellipses"):
                 section = words[0]
                 if section == "Atoms":
                     style = (line.split("#", 1)[1].split() or [""])[0] if "#" in line else ""
@@ -85,13 +87,19 @@ def _read_data_summary(path, fail):
                 type_mass[int(words[0])] = float(words[1])
             elif section == "Atoms" and (style == "sphere" or (not style and len(words) >= 7)):
                 sphere.append((int(words[0]), float(words[2]), float(words[3])))
+            elif section == "Atoms" and style == "bpm/sphere":
+                sphere.append((int(words[0]), float(words[3]), float(words[4])))
+            elif section == "Ellipses":
+                minor.append(float(words[2]))
             elif section == "Atoms" and style in ("", "atomic"):
                 atomic.append((int(words[0]), int(words[1])))
         if sphere:
             tags, diameter, density = (np.array(c) for c in zip(*sphere))
             radii = 0.5 * diameter
-            masses = density * 4 / 3 * np.pi * radii ** 3
+            masses = density * 4 / 3 * np.pi * radii ** 3  # how LAMMPS turns the density into a mass
             by_tag = dict(zip(tags.tolist(), masses.tolist()))
+            if minor:  # ellipses: the contact stiffness and time step go with the minor radii
+                radii = np.array(minor)
         elif type_mass:
             masses = np.array(list(type_mass.values()))
             by_tag = {tag: type_mass[t] for tag, t in atomic}

@@ -20,7 +20,8 @@ from rvelab.errors import SetupError
 #    shared with other jobs: about half a core per process; a free core is about twice as fast) -------------
 #: s per particle and time step of a granular relaxation (pair granular, fix rve/relax, chunks of 50):
 #: 27 000 spheres (hertz/material, mindlin) 6.6e-7, 4 096: 9.0e-7; 25 600 discs (hooke) 3.5e-7, 4 096: 4.5e-7
-GRANULAR_STEP = {"hertz": 7e-7, "hooke": 4e-7}
+#: ellipses (pair rve/ellipse, 256 grains in a periodic packing, 30 000 steps): 9e-7
+GRANULAR_STEP = {"hertz": 7e-7, "hooke": 4e-7, "ellipse": 1e-6}
 #: s per LAMMPS ``run`` command (setup of the run: 0.9 ms measured on 216 spheres)
 RUN_OVERHEAD = 1e-3
 #: s per particle and step of the packing builder (pair lepton/sphere: 300 spheres, 20 000 compression

@@ -76,7 +76,7 @@ def rve_plan(scene, fail):
         setup = GRANULAR[b["setup"]]
         pk = setup["packing"]
         dim, n = pk["dimension"], setup["thesis"]["atoms"]
-        _granular_particles(parts, pk["radii"], 1.0)
+        granular_particles(parts, pk["radii"], b["density"], ellipses=pk.get("grains") == "ellipses")
         source = f"setup {b['setup']} (thesis {setup['section']}: {setup['description']})"
     elif b["setup"] in CRYSTAL:
         setup = CRYSTAL[b["setup"]]
@@ -89,9 +89,10 @@ def rve_plan(scene, fail):
     elif b["builder"] == "granular":
         dim, n_cell = b["dimension"], b["particles"]
         n = rve_particles(n_cell, dim, b["shape"])
-        _granular_particles(parts, b["radii"], b["density"])
+        granular_particles(parts, b["radii"], b["density"], ellipses=bool(b["aspect_ratio"]))
         _check_cell(b, fail)
-        source = f"builder granular: {n_cell} {'discs' if dim == 2 else 'spheres'} in the periodic cell"
+        grains = "ellipses" if b["aspect_ratio"] else "discs" if dim == 2 else "spheres"
+        source = f"builder granular: {n_cell} {grains} in the periodic cell"
     elif b["builder"] == "fcc_cube":
         dim, c = 3, b["cells"]
         n = 4 * c ** 3 + 6 * c ** 2 + 3 * c + 1
@@ -126,9 +127,13 @@ def rve_particles(n, dimension, shape="cell"):
     return int(math.ceil(n + 1.3 * d * n ** ((d - 1) / d)))
 
 
-def _granular_particles(parts, radii, density):
+def granular_particles(parts, radii, density, ellipses=False):
+    """Radii and the mass bounds of grains of this radius range into ``parts`` (the time-step checks)."""
     r_min, r_max = (float(r) for r in radii)
     parts.r_min, parts.r_mean = r_min, 0.5 * (r_min + r_max)
+    if ellipses:  # mass density x pi a b; the lightest at least pi r_min^2, the heaviest at most pi r_max^2
+        parts.m_min, parts.m_max = density * math.pi * r_min ** 2, density * math.pi * r_max ** 2
+        return
     parts.m_min = density * 4 / 3 * math.pi * r_min ** 3  # discs too: LAMMPS spheres in a 2D run
     parts.m_max = density * 4 / 3 * math.pi * r_max ** 3
 

@@ -26,7 +26,7 @@ def check_scene_timestep(scene, plan, fail):
     """Refuse a time step above the critical one of the stiffest contact (granular) or bond (atomistic)."""
     dt = plan.timestep
     parts = plan.particle_data
-    if scene.kind in ("granular", "fe2"):
+    if scene.kind in ("granular", "fe2", "gravity"):
         if not (parts.m_min > 0 and parts.r_min > 0):
             plan.notes.append("time step not checked: no radii and masses in the data file")
             return
@@ -58,6 +58,14 @@ def contact_critical_timestep(contact, r_min, m_min, r_mean):
 
     m_eff = effective(m_min, m_min)
     r_eff = effective(r_min, r_min)
+    if contact["model"] == "ellipse":
+        # the tangential spring with the grains' rotation: 1/m + a^2/I <= 5/m for an ellipse
+        # (I = m (a^2 + b^2)/4, lever arm up to a); the normal law at 2 % overlap
+        cp, kt = float(contact["normal_stiffness"]), float(contact["tangential_stiffness"])
+        kn = cp if contact["measure"] == "depth" else cp * 2 * math.sqrt(2 * r_min * HERTZ_OVERLAP * r_min) / (4 * r_min)
+        where = (f"an ellipse contact of the smallest grains (k_n = {kn:.4g}, k_t = {kt:g}, m* = {m_eff:.4g}, "
+                 f"omega^2 = 5 k_t / m* with rotations)")
+        return critical_timestep(max(kn, 5.0 * kt), m_eff), where
     if contact["model"] == "hooke":
         kn, kt = float(contact["normal_stiffness"]), float(contact["tangential_stiffness"])
         where = f"a hooke contact of the smallest particles (k_n = {kn:g}, k_t = {kt:g}, m* = {m_eff:.4g})"
