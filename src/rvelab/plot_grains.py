@@ -75,9 +75,10 @@ def plot_rve_states(result, png=None, steps=None):
         ellipses = "orientation_rose" in h5[groups[0]]
         ncol = len(steps) + 1
         fig = plt.figure(figsize=(3.2 * ncol, 3.2 * len(groups)))
-        force_max = max(h5[g]["configuration"][f"{k:05d}"]["contacts"][:, 2].max(initial=0.0)
-                        for g in groups for k in steps if f"{k:05d}" in h5[g]["configuration"])
         for row, g in enumerate(groups):
+            # one force scale per constraint (D's fixed frame grains carry far more than P's and S's)
+            force_max = max(h5[g]["configuration"][f"{k:05d}"]["contacts"][:, 2].max(initial=0.0)
+                            for k in steps if f"{k:05d}" in h5[g]["configuration"]) or None
             for col, k in enumerate(steps):
                 ax = fig.add_subplot(len(groups), ncol, row * ncol + col + 1)
                 if f"{k:05d}" not in h5[g]["configuration"]:
@@ -95,7 +96,7 @@ def plot_rve_states(result, png=None, steps=None):
             polar.set_yticklabels([])
             polar.legend(loc="lower right", fontsize="x-small")
         fig.suptitle(f"{h5.attrs.get('scene_name', Path(result).stem)}: grains and force chains "
-                     f"(line width: normal force)")
+                     f"(line width: normal force, scaled per constraint)")
     png = Path(png or Path(result).with_name(Path(result).stem + "-grains.png"))
     fig.tight_layout()
     fig.savefig(png, dpi=110)
@@ -105,27 +106,48 @@ def plot_rve_states(result, png=None, steps=None):
 
 def plot_gravity(result, png=None):
     """The stages of a gravity scene (:mod:`rvelab.gravity`): the grains with their force chains
-    (and the plane of the incline), with the measured angles in the titles; returns the PNG path."""
+    and the plane (incline) or plate (heap), the measured angles in the titles; returns the PNG path.
+    The incline also gets a close-up of the resting ellipse."""
+    import tomllib
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from rvelab.ellipse_geometry import support
+
     with h5py.File(result, "r") as h5:
         experiment = h5.attrs.get("experiment", "")
+        scene = tomllib.loads(h5.attrs["scene"])
         g = h5["stages"]
         steps = stored_steps(h5, "stages")
-        fig, axes = plt.subplots(1, len(steps), figsize=(4.5 * len(steps), 4.2), squeeze=False)
+        panels = steps + ([steps[-1]] if experiment == "incline" else [])
+        fig, axes = plt.subplots(1, len(panels), figsize=(4.5 * len(panels), 4.2), squeeze=False)
         force_max = max(g["configuration"][f"{k:05d}"]["contacts"][:, 2].max(initial=0.0) for k in steps) or None
-        for ax, k in zip(axes[0], steps):
+        for n, (ax, k) in enumerate(zip(axes[0], panels)):
             c = g["configuration"][f"{k:05d}"]
-            draw_grains(ax, c["x"][:], c["shape"][:], c["theta"][:], c["contacts"][:], force_max=force_max)
+            x, shape, theta = c["x"][:], c["shape"][:], c["theta"][:]
+            draw_grains(ax, x, shape, theta, c["contacts"][:], force_max=force_max)
             t = g["time"][k]
             if experiment == "incline":
-                title = (f"t = {t:.4g}: ellipse at {g['angle_to_plane'][k]:.1f} deg to the plane, "
-                         f"speed {g['speed'][k][0]:.2g}\ndisc {g['travel'][k][1]:.4g} along the plane")
+                slope = np.radians(scene.get("gravity", {}).get("slope", 25.0))
+                along = np.array([np.cos(slope), np.sin(slope)])
+                closeup = n == len(panels) - 1
+                if closeup:  # around the ellipse
+                    reach = 3.0 * shape[0].max()
+                    ax.set_xlim(x[0, 0] - reach, x[0, 0] + reach)
+                    ax.set_ylim(x[0, 1] - reach, x[0, 1] + reach)
+                lo, hi = ax.get_xlim()
+                s = np.array([lo, hi]) / along[0]
+                ax.plot(s * along[0], s * along[1], color="0.2", lw=1.2)
+                title = (f"t = {t:.4g}: ellipse at {g['angle_to_plane'][k]:.2f} deg to the plane, "
+                         f"speed {g['speed'][k][0]:.2g}" if closeup else
+                         f"t = {t:.4g}: the disc has rolled {-g['travel'][k][1]:.4g} down the plane")
             else:
-                title = (f"t = {t:.4g}: slopes {g['slope_left'][k]:.1f} / {g['slope_right'][k]:.1f} deg")
+                plate = float(np.min(x[:, 1] - support(shape, theta, np.tile([0.0, 1.0], (len(x), 1)))))
+                ax.axhline(plate, color="0.2", lw=1.2)
+                title = f"t = {t:.4g}: slopes {g['slope_left'][k]:.1f} / {g['slope_right'][k]:.1f} deg"
             ax.set_title(title, fontsize="small")
         fig.suptitle(str(h5.attrs.get("scene_name", Path(result).stem)))
     png = Path(png or Path(result).with_suffix(".png"))

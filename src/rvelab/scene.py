@@ -468,7 +468,7 @@ def _ellipse_rve(s):
     """True if the scene's RVE is of ellipses, False if not, None if only its data file would say."""
     b = s["build"]
     if b["setup"]:
-        return GRANULAR.get(b["setup"], {}).get("packing", {}).get("grains") == "ellipses"
+        return GRANULAR.get(b["setup"], {}).get("packing", {}).get("grains") in ("ellipses", "round")
     if b["builder"]:
         return bool(b["aspect_ratio"])
     return None

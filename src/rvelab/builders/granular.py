@@ -69,6 +69,17 @@ class Packing:
     def ellipses(self):
         return self.semi_axes is not None
 
+    def scaled(self, factor):
+        """The same packing with every length times ``factor`` (a packing is scale-free)."""
+        from dataclasses import replace
+
+        d = self.dimension
+        cell = self.cell.copy()
+        cell[:d, :d] *= factor
+        return replace(self, positions=self.positions * factor, radii=self.radii * factor, cell=cell,
+                       lo=self.lo * factor, semi_axes=None if self.semi_axes is None else self.semi_axes * factor,
+                       info=dict(self.info, size_scale=float(factor)))
+
     def extent(self, normals):
         """Half-width of each particle along its unit normal ``normals[i]`` (the radius for discs)."""
         if not self.ellipses:

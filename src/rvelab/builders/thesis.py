@@ -9,6 +9,10 @@ patch or the defects, and the nearest patch with the thesis's surface count is
 used.
 """
 
+from dataclasses import replace
+
+import numpy as np
+
 from rvelab.builders.lattice2d import ROW
 
 #: Cu lattice constant of the thesis (Table 3), Angstrom
@@ -17,12 +21,16 @@ A_CU = 3.61
 R_AL_EAM, R_AL_LJ = 3.365875, 3.4068
 
 GRANULAR = {
+    # grains: "discs" (LAMMPS spheres, pair granular), "ellipses" (the ellipse packing builder) or
+    # "round" (a disc packing written as ellipses with a = b: the ellipses' law, the thesis's for discs)
     "discs-256": {
         "section": "5.3.1",
-        "description": "2D rectangular periodic RVE, porosity 0.16 (thesis: 256 elliptical particles)",
-        "packing": {"dimension": 2, "n": 228, "radii": (6.0, 30.0), "packing_fraction": 0.84},
+        "description": "the disc variant of ellipses-256: a 2D rectangular periodic RVE of discs, "
+                       "|V| = 387576.34, porosity 0.16 (thesis: 256 elliptical particles)",
+        "packing": {"grains": "round", "dimension": 2, "n": 228, "radii": (6.0, 30.0), "packing_fraction": 0.84,
+                    "volume": 387576.34},
         "rve": {"shape": "cell"},
-        "thesis": {"atoms": 256, "frame": 56, "porosity": 0.16},
+        "thesis": {"atoms": 256, "frame": 56, "porosity": 0.16, "volume": 387576.34},
     },
     "discs-305-circle": {
         "section": "5.3.3",
@@ -150,12 +158,19 @@ def granular_setup(name, seed=1, density=1.0, **overrides):
     setup = GRANULAR[name]
     kw = dict(setup["packing"])
     kw.update(overrides)
-    if kw.pop("grains", "discs") == "ellipses":
+    grains = kw.pop("grains", "discs")
+    if grains == "ellipses":
         kw.pop("dimension")
         packing = ellipse_packing(kw.pop("n"), kw.pop("radii"), kw.pop("aspect_ratio"), kw.pop("packing_fraction"),
                                   seed=seed, **kw)
     else:
+        volume = kw.pop("volume", None)
         packing = periodic_packing(kw.pop("n"), kw.pop("radii"), kw.pop("packing_fraction"), seed=seed, **kw)
+        if volume is not None:  # the radii give the spread, one factor the size
+            packing = packing.scaled((volume / packing.volume) ** (1.0 / packing.dimension))
+        if grains == "round":  # discs written as ellipses with a = b, for the ellipses' contact law
+            packing = replace(packing, semi_axes=np.stack([packing.radii, packing.radii], axis=1),
+                              orientations=np.zeros(len(packing.radii)))
     return _with_thesis(granular_rve(packing, density=density, **setup["rve"]), name, setup)
 
 

@@ -76,7 +76,7 @@ def rve_plan(scene, fail):
         setup = GRANULAR[b["setup"]]
         pk = setup["packing"]
         dim, n = pk["dimension"], setup["thesis"]["atoms"]
-        granular_particles(parts, pk["radii"], b["density"], ellipses=pk.get("grains") == "ellipses")
+        granular_particles(parts, pk["radii"], b["density"], ellipses=pk.get("grains") in ("ellipses", "round"))
         source = f"setup {b['setup']} (thesis {setup['section']}: {setup['description']})"
     elif b["setup"] in CRYSTAL:
         setup = CRYSTAL[b["setup"]]
