@@ -205,3 +205,51 @@ def test_pair_style_needs_the_semi_axes_and_2d(lmp):
 def test_bad_packing_parameters_are_refused(args, message):
     with pytest.raises(SetupError, match=message):
         ellipse_packing(20, *args, 0.8)
+
+
+def test_many_ellipse_rves_in_one_fix_are_the_single_rve(rve_dir, tmp_path):
+    """Three islands of the ellipse RVE under one P fix, each with its own F, give each the
+    stress the RVE alone gives under that F (the islands do not touch)."""
+    from rvelab.builders.islands import islands
+    from rvelab.builders.rve import RVE  # noqa: F401 (the islands' type)
+    from rvelab.frame import Frame
+    from rvelab.library import output_array
+
+    rve = granular_rve(ellipse_packing(40, (0.4, 1.0), (1.2, 2.5), 0.84, seed=3, compress_steps=8000,
+                                       relax_steps=4000))
+    many = islands(rve, 3, gap=2.0)
+    many.write(tmp_path)
+    assert Frame.read(tmp_path / "rve.frame").rves[2].tag_range == (2 * rve.natoms + 1, 3 * rve.natoms)
+    fs = [np.diag([0.97, 0.97, 1.0]), np.diag([0.98, 0.96, 1.0]), np.eye(3) + np.diag([-0.03, -0.03, 0])]
+    fs[2][0, 1] = 0.01
+    together = LammpsRVE("P", tmp_path / "rve.frame", data=tmp_path / "rve.data", granular=True,
+                         interactions=FRICTIONLESS, timestep=0.01, penalty=[1e4, 1e3])
+    together.set_F(np.array(fs))
+    together.command(["min_modify dmax 0.01", "minimize 0 1e-11 20000 200000"])
+    joint = output_array(together.lmp, "C")
+    together.close()
+    for k, f in enumerate(fs):
+        alone = relaxed(rve_dir, "P", f)
+        single = output_array(alone.lmp, "C")[0]
+        alone.close()
+        scale = np.abs(single[:9]).max()
+        assert scale > 1.0
+        assert np.abs(joint[k, :9] - single[:9]).max() < 1e-5 * scale
+
+
+def test_pair_style_is_2d_only(lmp):
+    """3D non-spherical grains are out of scope: the pair style says so."""
+    lmp.commands_string("""
+        units lj
+        atom_style bpm/sphere
+        region box block -5 5 -5 5 -5 5
+        create_box 1 box
+        fix E all property/atom d2_ellipse 2 ghost yes
+        create_atoms 1 single 0 0 0
+        set atom 1 diameter 2.0 d2_ellipse[1] 1.0 d2_ellipse[2] 0.5
+        comm_modify vel yes
+        pair_style rve/ellipse
+        pair_coeff * * 1e4 1e4 20 0 0
+    """)
+    with pytest.raises(Exception, match="2D only"):
+        lmp.command("run 0")

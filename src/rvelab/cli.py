@@ -45,6 +45,7 @@ def cmd_info(args):
 
     lmp = lammps_instance()
     styles = sorted(s for s in lmp.available_styles("fix") if s.startswith("rve/"))
+    others = {kind: sorted(s for s in lmp.available_styles(kind) if s.startswith("rve/")) for kind in ("pair", "compute")}
     info = build_info()
     print(f"rvelab        {rvelab.__version__}")
     print(f"LAMMPS        {lmp.version()} (wheel lammps {md.version('lammps')}; "
@@ -52,6 +53,8 @@ def cmd_info(args):
     print(f"MPI           mpich {md.version('mpich')}, {lmp.extract_setting('world_size')} rank(s)")
     print(f"plugin        {plugin_path()}")
     print(f"fix styles    {' '.join(styles)}")
+    print(f"pair styles   {' '.join(others['pair'])}")
+    print(f"compute styles {' '.join(others['compute'])}")
     lmp.close()
     return 0
 

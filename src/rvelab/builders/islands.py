@@ -56,6 +56,9 @@ def islands(rve, count, gap):
         facet_rve=np.repeat(np.arange(k), len(fr.facets)),
     )
     info_out = dict(rve.info, islands=k, island_gap=float(gap))
+    shapes = {}
+    if rve.semi_axes is not None:  # ellipses: every copy keeps the shapes and orientations
+        shapes = {"semi_axes": np.tile(rve.semi_axes, (k, 1)), "orientations": np.tile(rve.orientations, k)}
     return RVE(positions=np.concatenate([x + shift[c] for c in range(k)]), dimension=d, frame=frame,
                cell=rve.cell, radii=None if rve.radii is None else np.tile(r, k), density=rve.density,
-               mass=rve.mass, info=info_out)
+               mass=rve.mass, info=info_out, **shapes)
