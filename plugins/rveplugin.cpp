@@ -30,41 +30,40 @@ using namespace LAMMPS_NS;
 #define RVELAB_VERSION "unknown"
 #endif
 
-template <class T> static Fix *fix_creator(LAMMPS *lmp, int argc, char **argv)
+// fixes and computes are made from (lmp, argc, argv), pair styles from lmp alone
+template <class T> static void *with_args(void *lmp, int argc, char **argv)
 {
-  return new T(lmp, argc, argv);
+  return new T((LAMMPS *) lmp, argc, argv);
+}
+
+template <class T> static void *without_args(void *lmp)
+{
+  return new T((LAMMPS *) lmp);
 }
 
 struct Style {
+  const char *kind;    // "fix", "pair" or "compute"
   const char *name;
   const char *info;
-  lammpsplugin_factory2 *creator;
+  lammpsplugin_factory1 *v1;    // pair styles
+  lammpsplugin_factory2 *v2;    // the others
 };
 
 static const Style STYLES[] = {
-    {"rve/linear", "linear-displacement (D) frame constraint",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVELinear>},
-    {"rve/periodic", "periodic (P) frame constraint",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVEPeriodic>},
-    {"rve/traction", "uniform-traction (S) frame constraint",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVETraction>},
-    {"rve/relax", "leapfrog with implicit mass-proportional damping (quasi-static relaxation)",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVERelax>},
-    {"rve/ellipse/wall", "plane wall for the ellipses of pair rve/ellipse",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVEEllipseWall>},
-    {"rve/ellipse/history", "contact history of pair rve/ellipse (internal)",
-     (lammpsplugin_factory2 *) &fix_creator<FixRVEEllipseHistory>},
+    {"fix", "rve/linear", "linear-displacement (D) frame constraint", nullptr, &with_args<FixRVELinear>},
+    {"fix", "rve/periodic", "periodic (P) frame constraint", nullptr, &with_args<FixRVEPeriodic>},
+    {"fix", "rve/traction", "uniform-traction (S) frame constraint", nullptr, &with_args<FixRVETraction>},
+    {"fix", "rve/relax", "leapfrog with implicit mass-proportional damping (quasi-static relaxation)", nullptr,
+     &with_args<FixRVERelax>},
+    {"fix", "rve/ellipse/wall", "plane wall for the ellipses of pair rve/ellipse", nullptr,
+     &with_args<FixRVEEllipseWall>},
+    {"fix", "rve/ellipse/history", "contact history of pair rve/ellipse (internal)", nullptr,
+     &with_args<FixRVEEllipseHistory>},
+    {"pair", "rve/ellipse", "frictional contact of 2D ellipses (exact geometry, the thesis's law)",
+     &without_args<PairRVEEllipse>, nullptr},
+    {"compute", "rve/ellipse/contacts", "contacts of pair rve/ellipse: counts per atom, normals and forces",
+     nullptr, &with_args<ComputeRVEEllipseContacts>},
 };
-
-static Pair *ellipse_creator(LAMMPS *lmp)
-{
-  return new PairRVEEllipse(lmp);
-}
-
-static Compute *contacts_creator(LAMMPS *lmp, int argc, char **argv)
-{
-  return new ComputeRVEEllipseContacts(lmp, argc, argv);
-}
 
 // The plugin's C++ classes depend on the exact layout of LAMMPS's classes, so
 // it refuses to register into any other LAMMPS version. The version is asked
@@ -92,32 +91,17 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   for (const Style &s : STYLES) {
     lammpsplugin_t plugin;
     plugin.version = RVELAB_LAMMPS_VERSION;
-    plugin.style = "fix";
+    plugin.style = s.kind;
     plugin.name = s.name;
     plugin.info = s.info;
     plugin.author = "rvelab developers";
-    plugin.creator.v2 = s.creator;
+    if (s.v1)
+      plugin.creator.v1 = s.v1;
+    else
+      plugin.creator.v2 = s.v2;
     plugin.handle = handle;
     (*register_plugin)(&plugin, lmp);
   }
-  lammpsplugin_t pair;
-  pair.version = RVELAB_LAMMPS_VERSION;
-  pair.style = "pair";
-  pair.name = "rve/ellipse";
-  pair.info = "frictional contact of 2D ellipses (exact geometry, the thesis's law)";
-  pair.author = "rvelab developers";
-  pair.creator.v1 = (lammpsplugin_factory1 *) &ellipse_creator;
-  pair.handle = handle;
-  (*register_plugin)(&pair, lmp);
-  lammpsplugin_t compute;
-  compute.version = RVELAB_LAMMPS_VERSION;
-  compute.style = "compute";
-  compute.name = "rve/ellipse/contacts";
-  compute.info = "contacts of pair rve/ellipse: counts per atom, normals and forces per contact";
-  compute.author = "rvelab developers";
-  compute.creator.v2 = (lammpsplugin_factory2 *) &contacts_creator;
-  compute.handle = handle;
-  (*register_plugin)(&compute, lmp);
 }
 
 // lets rvelab (Python) and tests ask which LAMMPS this plugin was built for

@@ -1,19 +1,19 @@
 """MD of a small 2D ellipse RVE under an rve fix (D, P or S) with a ramped F and frictional
-contacts (pair rve/ellipse), shared by the parallel and restart tests of the ellipses. Run
-as a script under mpiexec:
+contacts (pair rve/ellipse), shared by the parallel and restart tests of the ellipses (the
+chunks and rows of rve_md.py). Run as a script under mpiexec:
 
     mpiexec -n 2 python ellipse_md.py KIND RVE_DIR OUT.json
 """
 
-import json
 import sys
 from pathlib import Path
 
-import rvelab
-from rvelab.outputs import fix_vector
-from rvelab.particle_kinds import read_data_commands
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-CHUNK, NCHUNK = 100, 4
+import rvelab  # noqa: E402
+from rve_md import CHUNK, NCHUNK, run_chunks, write_rows  # noqa: E402
+from rvelab.particle_kinds import read_data_commands  # noqa: E402
+
 FIXES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 # the thesis's law (Box 5) for grains of unit size and density: c_p, c_t, friction angle, h,
 # alpha_c, with c_t and the time step such that the stiffest (tangential) contact mode is
@@ -50,25 +50,10 @@ def fixes(lmp, rve_dir, kind):
     """)
 
 
-def record(lmp):
-    return {"step": lmp.extract_global("ntimestep"), "rve": fix_vector(lmp, "D").tolist(),
-            "etotal": lmp.get_thermo("etotal")}
-
-
-def run_chunks(lmp, n):
-    rows = []
-    for _ in range(n):
-        lmp.command(f"run {CHUNK} post no")
-        rows.append(record(lmp))
-    return rows
-
-
 def main(kind, rve_dir, out):
     lmp = rvelab.lammps_instance()
     setup(lmp, rve_dir, kind)
-    rows = run_chunks(lmp, NCHUNK)
-    if lmp.extract_setting("world_rank") == 0:
-        Path(out).write_text(json.dumps({"ranks": lmp.extract_setting("world_size"), "rows": rows}))
+    write_rows(lmp, run_chunks(lmp, NCHUNK), out)
     lmp.close()
 
 

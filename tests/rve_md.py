@@ -62,12 +62,16 @@ def run_chunks(lmp, n):
     return rows
 
 
+def write_rows(lmp, rows, out):
+    """The rows and the rank count as JSON (rank 0)."""
+    if lmp.extract_setting("world_rank") == 0:
+        Path(out).write_text(json.dumps({"ranks": lmp.extract_setting("world_size"), "rows": rows}))
+
+
 def main(kind, out, workdir):
     lmp = rvelab.lammps_instance()
     setup(lmp, workdir, kind)
-    rows = run_chunks(lmp, NCHUNK)
-    if lmp.extract_setting("world_rank") == 0:
-        Path(out).write_text(json.dumps({"ranks": lmp.extract_setting("world_size"), "rows": rows}))
+    write_rows(lmp, run_chunks(lmp, NCHUNK), out)
     lmp.close()
 
 

@@ -2,10 +2,6 @@
 LAMMPS's virial, the relaxed energies keep the bound order, restarts and 2 MPI ranks change
 nothing, and bad shapes are refused."""
 
-import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +9,7 @@ import pytest
 
 import ellipse_md
 import rvelab
+from ranks import assert_same_rows, mpi_rows
 from rvelab.builders.ellipses import ellipse_packing
 from rvelab.builders.granular import granular_rve
 from rvelab.errors import SetupError
@@ -21,7 +18,6 @@ from rvelab.outputs import fix_vector
 from test_linear_stress import pair_virial
 
 HERE = Path(__file__).resolve().parent
-MPIEXEC = Path(sys.executable).parent / "mpiexec"
 FRICTIONLESS = ["pair_style rve/ellipse", "pair_coeff * * 1e4 0.0 0.0 0.0 0.0 measure depth",
                 "comm_modify vel yes"]
 
@@ -77,24 +73,11 @@ def test_relaxed_energies_are_ordered_D_P_S(rve_dir):
 
 def run_ranks(n, rve_dir, tmp_path, kind):
     out = tmp_path / f"ranks{n}.json"
-    env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
-    run = subprocess.run([str(MPIEXEC), "-n", str(n), sys.executable, str(HERE / "ellipse_md.py"), kind,
-                          str(rve_dir), str(out)], capture_output=True, text=True, timeout=600, env=env)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    data = json.loads(out.read_text())
-    assert data["ranks"] == n
-    return data["rows"]
+    return mpi_rows(HERE / "ellipse_md.py", n, [kind, rve_dir, out], out)
 
 
 def assert_same(rows_a, rows_b, tol):
-    for a, b in zip(rows_a, rows_b, strict=True):
-        assert a["step"] == b["step"]
-        va, vb = np.array(a["rve"]), np.array(b["rve"])
-        scale = np.abs(va[:9]).max()
-        assert scale > 1e-3  # a loaded RVE, not a trivial zero
-        np.testing.assert_allclose(vb[:9], va[:9], rtol=0, atol=tol * scale)
-        np.testing.assert_allclose(vb[18:], va[18:], rtol=tol, atol=1e-14)
-        assert abs(a["etotal"] - b["etotal"]) <= tol * abs(a["etotal"])
+    assert_same_rows(rows_a, rows_b, tol, min_scale=1e-3)
 
 
 @pytest.mark.parametrize("kind", ["D", "P", "S"])
@@ -159,41 +142,44 @@ BAD = {
 }
 
 
-@pytest.mark.parametrize("case", list(BAD))
-def test_bad_shapes_are_refused_by_the_pair_style(lmp, case):
-    ab, message = BAD[case]
+def one_grain(lmp, semi_axes="1.0 0.5", dimension=2, shapes=True):
+    """One bpm/sphere grain of diameter 2 under pair rve/ellipse, ready for ``run 0``."""
+    a, b = semi_axes.split()
+    z = "-0.5 0.5" if dimension == 2 else "-5 5"
     lmp.commands_string(f"""
         units lj
-        dimension 2
+        dimension {dimension}
         atom_style bpm/sphere
-        boundary f f p
-        region box block -5 5 -5 5 -0.5 0.5
+        boundary f f {'p' if dimension == 2 else 'f'}
+        region box block -5 5 -5 5 {z}
         create_box 1 box
-        fix E all property/atom d2_ellipse 2 ghost yes
+        {'fix E all property/atom d2_ellipse 2 ghost yes' if shapes else ''}
         create_atoms 1 single 0 0 0
-        set atom 1 diameter 2.0 d2_ellipse[1] {ab.split()[0]} d2_ellipse[2] {ab.split()[1]}
+        set atom 1 diameter 2.0 {f'd2_ellipse[1] {a} d2_ellipse[2] {b}' if shapes else ''}
         comm_modify vel yes
         pair_style rve/ellipse
         pair_coeff * * 1e4 1e4 20 0 0
     """)
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_bad_shapes_are_refused_by_the_pair_style(lmp, case):
+    ab, message = BAD[case]
+    one_grain(lmp, ab)
     with pytest.raises(Exception, match=message.replace("(", r"\(").replace(")", r"\)")):
         lmp.command("run 0")
 
 
-def test_pair_style_needs_the_semi_axes_and_2d(lmp):
-    lmp.commands_string("""
-        units lj
-        dimension 2
-        atom_style bpm/sphere
-        boundary f f p
-        region box block -5 5 -5 5 -0.5 0.5
-        create_box 1 box
-        create_atoms 1 single 0 0 0
-        comm_modify vel yes
-        pair_style rve/ellipse
-        pair_coeff * * 1e4 1e4 20 0 0
-    """)
+def test_pair_style_needs_the_semi_axes(lmp):
+    one_grain(lmp, shapes=False)
     with pytest.raises(Exception, match="d2_ellipse"):
+        lmp.command("run 0")
+
+
+def test_pair_style_is_2d_only(lmp):
+    """3D non-spherical grains are out of scope: the pair style says so."""
+    one_grain(lmp, dimension=3)
+    with pytest.raises(Exception, match="2D only"):
         lmp.command("run 0")
 
 
@@ -236,20 +222,3 @@ def test_many_ellipse_rves_in_one_fix_are_the_single_rve(rve_dir, tmp_path):
         assert scale > 1.0
         assert np.abs(joint[k, :9] - single[:9]).max() < 1e-5 * scale
 
-
-def test_pair_style_is_2d_only(lmp):
-    """3D non-spherical grains are out of scope: the pair style says so."""
-    lmp.commands_string("""
-        units lj
-        atom_style bpm/sphere
-        region box block -5 5 -5 5 -5 5
-        create_box 1 box
-        fix E all property/atom d2_ellipse 2 ghost yes
-        create_atoms 1 single 0 0 0
-        set atom 1 diameter 2.0 d2_ellipse[1] 1.0 d2_ellipse[2] 0.5
-        comm_modify vel yes
-        pair_style rve/ellipse
-        pair_coeff * * 1e4 1e4 20 0 0
-    """)
-    with pytest.raises(Exception, match="2D only"):
-        lmp.command("run 0")

@@ -1,9 +1,5 @@
 """The rve fixes give the same trajectory outputs on 1 and 2 MPI ranks and across a restart."""
 
-import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,35 +7,22 @@ import pytest
 
 import rve_md
 import rvelab
+from ranks import assert_same_rows, mpi_rows
 from rvelab.library import output_array, set_F
 from systems import fcc_box_frame, lj_islands
 
 HERE = Path(__file__).resolve().parent
-MPIEXEC = Path(sys.executable).parent / "mpiexec"
 
 
 def run_ranks(n, tmp_path, kind):
     out = tmp_path / f"ranks{n}.json"
     work = tmp_path / f"work{n}"
     work.mkdir()
-    env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
-    run = subprocess.run([str(MPIEXEC), "-n", str(n), sys.executable, str(HERE / "rve_md.py"), kind,
-                          str(out), str(work)], capture_output=True, text=True, timeout=600, env=env)
-    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    data = json.loads(out.read_text())
-    assert data["ranks"] == n
-    return data["rows"]
+    return mpi_rows(HERE / "rve_md.py", n, [kind, out, work], out)
 
 
 def assert_same(rows_a, rows_b, tol):
-    for a, b in zip(rows_a, rows_b, strict=True):
-        assert a["step"] == b["step"]
-        va, vb = np.array(a["rve"]), np.array(b["rve"])
-        scale = np.abs(va[:9]).max()
-        assert scale > 0.01  # a loaded, moving RVE, not a trivial zero
-        np.testing.assert_allclose(vb[:9], va[:9], rtol=0, atol=tol * scale)  # sigma
-        np.testing.assert_allclose(vb[18:], va[18:], rtol=tol, atol=1e-14)  # volume .. energy
-        assert abs(a["etotal"] - b["etotal"]) < tol * abs(a["etotal"])
+    assert_same_rows(rows_a, rows_b, tol, min_scale=0.01)
 
 
 @pytest.mark.parametrize("kind", ["D", "P", "S"])
