@@ -102,7 +102,7 @@ def figures(name, out):
 
     png = Path(_plot(out))
     FIGURES.mkdir(exist_ok=True)
-    for source in [png, png.with_name(png.stem + "-grains.png")]:
+    for source in [png, png.with_name(png.stem + "-grains.png"), png.with_name(png.stem + "-roses.png")]:
         if source.exists():
             shutil.copy(source, FIGURES / source.name)
 

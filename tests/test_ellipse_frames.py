@@ -23,6 +23,8 @@ def test_forces_are_minus_energy_gradient(lmp, tmp_path, kind):
     assert np.abs(force[:, :2]).max() > 0.1
     fd = fd_forces(lmp, n, 2)
     assert np.abs(fd - force).max() / np.abs(force).max() < 1e-6
+    if kind == "S":  # uniform tractions carry no couples
+        assert np.abs(lmp.numpy.extract_atom("torque")[:n]).max() == 0.0
 
 
 @pytest.mark.parametrize("kind", ["D-fixed", "D-macro", "P"])

@@ -50,8 +50,8 @@ def test_rve_pictures_are_written(quick_rve, tmp_path):
     from rvelab.plot import plot_result
 
     png = plot_result(quick_rve, tmp_path / "quick.png")
-    grains = tmp_path / "quick-grains.png"
-    assert png.stat().st_size > 10_000 and grains.stat().st_size > 30_000
+    grains, roses = tmp_path / "quick-grains.png", tmp_path / "quick-roses.png"
+    assert png.stat().st_size > 10_000 and grains.stat().st_size > 30_000 and roses.stat().st_size > 30_000
 
 
 def test_heap_resumes_after_a_kill_where_the_unbroken_run_ends(tmp_path):

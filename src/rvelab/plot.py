@@ -280,9 +280,10 @@ def plot_result(result, png=None):
     """Write the overview of a scene's result (:func:`overview_figure`) as a PNG; returns its path.
 
     A 2D granular result with stored configurations also gets ``<png>-grains.png``: the
-    grains and force chains of every constraint (:func:`rvelab.plot_grains.plot_rve_states`).
+    grains and force chains of every constraint (:func:`rvelab.plot_grains.plot_rve_states`),
+    and ``<png>-roses.png``, the roses at six states (:func:`rvelab.plot_grains.plot_roses`).
     """
-    from rvelab.plot_grains import plot_rve_states
+    from rvelab.plot_grains import plot_roses, plot_rve_states
 
     png = Path(png or Path(result).with_suffix(".png"))
     fig = overview_figure(result)
@@ -294,4 +295,5 @@ def plot_result(result, png=None):
         planar = int(h5.attrs.get("dimension", 3)) == 2
     if planar:
         plot_rve_states(result, png.with_name(png.stem + "-grains.png"))
+        plot_roses(result, png.with_name(png.stem + "-roses.png"))
     return png

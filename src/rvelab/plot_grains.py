@@ -56,6 +56,51 @@ def _rose(ax, counts, label):
     ax.plot(angle, np.concatenate([counts, counts, counts[:1]]) / max(counts.sum(), 1), label=label)
 
 
+def rose_steps(f12, targets=(0.25, 0.5, 0.75, 1.0)):
+    """Load steps for the roses (thesis Fig. 38): the start, the end of the compression, and the
+    steps nearest each shear F12 in ``targets`` that the path reaches."""
+    f12 = np.asarray(f12)
+    shear = np.nonzero(f12 != 0.0)[0]
+    steps = [0, int(shear[0]) - 1 if len(shear) else len(f12) - 1]
+    top = np.abs(f12).max()
+    steps += [int(np.argmin(np.abs(f12 - t * top / max(targets)))) for t in targets] if top > 0 else []
+    return sorted(set(steps))
+
+
+def plot_roses(result, png=None):
+    """Roses of the contact normals (and, for ellipses, of the long axes) at the states of
+    :func:`rose_steps`, one row per constraint group (thesis Fig. 38); returns the PNG path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    with h5py.File(result, "r") as h5:
+        groups = [g for g in h5 if isinstance(h5[g], h5py.Group) and "rose" in h5[g]]
+        if not groups:
+            return None
+        steps = rose_steps(h5[groups[0]]["F"][:, 0, 1])
+        fig = plt.figure(figsize=(2.6 * len(steps), 2.8 * len(groups)))
+        for row, g in enumerate(groups):
+            for col, k in enumerate(steps):
+                ax = fig.add_subplot(len(groups), len(steps), row * len(steps) + col + 1, projection="polar")
+                _rose(ax, h5[g]["rose"][k], "contact normals")
+                if "orientation_rose" in h5[g]:
+                    _rose(ax, h5[g]["orientation_rose"][k], "long axes")
+                f = h5[g]["F"][k]
+                ax.set_title(f"{g}: F11 {f[0, 0]:.4f}, F12 {f[0, 1]:.2f}", fontsize="small")
+                ax.set_yticklabels([])
+                if row == 0 and col == 0:
+                    ax.legend(loc="lower left", fontsize="x-small", bbox_to_anchor=(-0.3, -0.3))
+        fig.suptitle(f"{h5.attrs.get('scene_name', Path(result).stem)}: orientations in 10 degree bins, "
+                     f"fraction of all")
+    png = Path(png or Path(result).with_name(Path(result).stem + "-roses.png"))
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+    return png
+
+
 def plot_rve_states(result, png=None, steps=None):
     """Reference and deformed states of every constraint group (rows) at ``steps`` (columns;
     default: the first, a middle and the last stored step), then the roses of the last
