@@ -24,7 +24,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "inputs" / "scenes" / "thesis"
-NAMES = ("ellipse-incline", "ellipse-heap", "ellipses-256", "discs-256")
+NAMES = ("ellipse-incline", "ellipse-heap", "ellipses-256", "discs-256", "ellipses-256-sawtooth",
+         "ellipses-305-circle", "ellipses-161-circle", "ellipses-187-wavy", "discs-187-wavy")
 FIGURES = ROOT / "doc" / "figures"
 SUMMARY = ROOT / "benchmarks" / "summaries" / "thesis-ellipses.json"
 
@@ -39,29 +40,36 @@ def run(name, workdir):
     return out
 
 
+def constraints(h5):
+    return [c for c in "DPS" if c in h5]
+
+
 def bound_order(h5):
-    """Fraction of load steps with |sigma_11|, |sigma_22| and |sigma_12| ordered D >= P >= S."""
-    s = {c: np.abs(h5[c]["sigma"][1:]) for c in "DPS"}
+    """Fraction of load steps with |sigma_11|, |sigma_22| and |sigma_12| ordered D >= P >= S
+    (over the constraints the scene ran)."""
+    groups = constraints(h5)
+    s = {c: np.abs(h5[c]["sigma"][1:]) for c in groups}
     ok = {}
     for name, (i, j) in (("sigma11", (0, 0)), ("sigma22", (1, 1)), ("sigma12", (0, 1))):
-        d, p, t = (s[c][:, i, j] for c in "DPS")
-        ok[name] = float(np.mean((d >= p) & (p >= t)))
+        v = [s[c][:, i, j] for c in groups]
+        ok[name] = float(np.mean(np.all([a >= b for a, b in zip(v, v[1:])], axis=0)))
     return ok
 
 
 def summarise_rve(h5):
     out = {"bound_order_fraction": bound_order(h5), "constraints": {}}
-    for c in "DPS":
+    for c in constraints(h5):
         g = h5[c]
         f, sigma = g["F"][:], g["sigma"][:]
         shear = f[:, 0, 1]
-        k_half = int(np.argmin(np.abs(shear - 0.5)))
+        k_half = int(np.argmin(np.abs(shear - 0.5 * shear.max())))  # half the largest shear
         k_comp = int(np.argmax(shear > 0)) - 1
         out["constraints"][c] = {
             "sigma_end_of_compression": {"11": float(sigma[k_comp, 0, 0]), "22": float(sigma[k_comp, 1, 1])},
-            "sigma_at_F12_0.5": {"11": float(sigma[k_half, 0, 0]), "22": float(sigma[k_half, 1, 1]),
+            "F12_half": float(shear[k_half]),
+            "sigma_at_F12_half": {"11": float(sigma[k_half, 0, 0]), "22": float(sigma[k_half, 1, 1]),
                                  "12": float(sigma[k_half, 0, 1]), "21": float(sigma[k_half, 1, 0])},
-            "sigma_at_F12_1": {"11": float(sigma[-1, 0, 0]), "22": float(sigma[-1, 1, 1]),
+            "sigma_at_end": {"11": float(sigma[-1, 0, 0]), "22": float(sigma[-1, 1, 1]),
                                "12": float(sigma[-1, 0, 1]), "21": float(sigma[-1, 1, 0])},
             "coordination_end": float(g["coordination"][-1]),
             "relax_steps_mean": float(np.mean(g["relax_steps"][:])),
@@ -89,6 +97,15 @@ def summarise(name, out):
                     "kinetic_energy": g["kinetic_energy"][:].tolist(),
                     "thesis": "final static state at t = 750 with a slope angle of 30 degrees"}
         summary = summarise_rve(h5)
+        if name.endswith("sawtooth"):  # 5.3.2: stresses left when the first cycle's shear is undone
+            for c in constraints(h5):
+                f12 = h5[c]["F"][:, 0, 1]
+                peak = int(np.argmax(f12))
+                back = peak + int(np.argmax(f12[peak:] <= 1e-12))
+                sig = h5[c]["sigma"][back]
+                summary["constraints"][c]["after_first_cycle"] = {
+                    "step": back, "12": float(sig[0, 1]), "21": float(sig[1, 0]), "22": float(sig[1, 1]),
+                    "peak_12": float(h5[c]["sigma"][peak][0, 1])}
         work = out.with_suffix(".work") / "summary.json"
         if work.exists():
             rve = json.loads(work.read_text())

@@ -41,10 +41,12 @@ GRANULAR = {
     },
     "discs-187-wavy": {
         "section": "5.3.4",
-        "description": "2D periodic RVE with curved sides, porosity 0.17 (thesis: 187 circular granules)",
-        "packing": {"dimension": 2, "n": 160, "radii": (6.0, 30.0), "packing_fraction": 0.83},
+        "description": "the disc variant of ellipses-187-wavy: a 2D periodic RVE of discs with curved "
+                       "sides, |V| = 262440, porosity 0.17 (thesis: 187 circular granules in Fig. 44)",
+        "packing": {"grains": "round", "dimension": 2, "n": 160, "radii": (6.0, 30.0), "packing_fraction": 0.83,
+                    "volume": 262440.0},
         "rve": {"shape": "cell", "wave": (0.08, 0.08)},
-        "thesis": {"atoms": 187, "frame": 54, "porosity": 0.17},
+        "thesis": {"atoms": 187, "frame": 54, "porosity": 0.17, "volume": 262440.0},
     },
     "ellipses-256": {
         "section": "5.3.1",

@@ -43,8 +43,10 @@ def relax_steps(relax, timestep):
     """Time steps of one granular relaxation, a rough bound (see the module docstring)."""
     chunk, max_steps = relax["chunk"], relax["max_steps"]
     if relax["method"] == "thesis":
-        # overdamped, E_kin ~ 1/alpha^2: it falls by tol once alpha has grown by 1/sqrt(tol)
-        alpha_ref = relax["alpha_g0"] if relax["alpha_g0"] > 0 else 1.0 / (chunk * timestep)
+        # overdamped, E_kin ~ 1/alpha^2: it falls by tol once alpha has grown by 1/sqrt(tol), from
+        # where the damping starts to act within a chunk (a small alpha_g0, as Box 6's 0.01, does
+        # not: the 256-ellipse RVE needed about 1550 steps per load step, this gives 4700)
+        alpha_ref = max(relax["alpha_g0"], 1.0 / (chunk * timestep))
         grow = alpha_ref / math.sqrt(relax["tol"]) - relax["alpha_g0"]
         freeze = relax["n_r0"] + math.sqrt(max(grow, 0.0) * relax["alpha_bar"])
         steps = 2 * freeze
