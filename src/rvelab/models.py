@@ -21,10 +21,13 @@ Contacts (``[contact]``) map onto ``pair_style granular``:
   ``hardening`` h and ``contact_damping`` alpha_c, the penetration measure
   ``measure`` = "area" (the thesis's a^c / l^c) or "depth".
 
-The thesis (Box 5, Box 8) gives c_p = c_t = 1.4e7 and a friction angle of 25
-degrees (mu = 0.466) with no hardening; its contact damping (alpha_c = 0.01) is
-a viscous term proportional to the stiffness, for which the damping
-coefficients stand.
+The thesis's 3D spheres (Box 8) have c_p = c_t = 1.4e7, a friction angle of 25
+degrees (mu = 0.466) and no hardening; its contact damping (alpha_c = 0.01, Box
+9) is a viscous term proportional to the stiffness, for which the damping
+coefficients stand. Its 2D grains (Boxes 3 and 5: c_p = c_t = 1e8, h = 1e4,
+friction angle 30 or 20 degrees, alpha_c = 0.001 or 0.01) take ``ellipse``,
+which has the hardening and the damping as written (discs too, written as
+ellipses with a = b and ``measure = "depth"``).
 """
 
 import math
