@@ -24,6 +24,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "inputs" / "scenes" / "thesis"
+#: the scenes whose pictures of grains and roses go into doc/figures (the others: the stress overview)
+PICTURES = ("ellipses-256", "discs-256", "ellipses-305-circle", "ellipses-187-wavy", "discs-187-wavy")
 NAMES = ("ellipse-incline", "ellipse-heap", "ellipses-256", "discs-256", "ellipses-256-sawtooth",
          "ellipses-305-circle", "ellipses-161-circle", "ellipses-187-wavy", "discs-187-wavy")
 FIGURES = ROOT / "doc" / "figures"
@@ -119,7 +121,8 @@ def figures(name, out):
 
     png = Path(_plot(out))
     FIGURES.mkdir(exist_ok=True)
-    for source in [png, png.with_name(png.stem + "-grains.png"), png.with_name(png.stem + "-roses.png")]:
+    extra = [png.with_name(png.stem + "-grains.png"), png.with_name(png.stem + "-roses.png")] if name in PICTURES else []
+    for source in [png] + extra:
         if source.exists():
             shutil.copy(source, FIGURES / source.name)
 

@@ -96,7 +96,7 @@ def plot_roses(result, png=None):
                      f"fraction of all")
     png = Path(png or Path(result).with_name(Path(result).stem + "-roses.png"))
     fig.tight_layout()
-    fig.savefig(png, dpi=100)
+    fig.savefig(png, dpi=70)
     plt.close(fig)
     return png
 
@@ -144,7 +144,7 @@ def plot_rve_states(result, png=None, steps=None):
                      f"(line width: normal force, scaled per constraint)")
     png = Path(png or Path(result).with_name(Path(result).stem + "-grains.png"))
     fig.tight_layout()
-    fig.savefig(png, dpi=110)
+    fig.savefig(png, dpi=80)
     plt.close(fig)
     return png
 
