@@ -69,6 +69,10 @@ def test_scene_runs_end_to_end_with_schema_and_bounds(tmp_path, name, extra):
                 # contact fabric: a unit-trace tensor; its rose counts every contact once
                 np.testing.assert_allclose(np.trace(g["fabric"][-1]), 1.0, rtol=1e-12)
                 assert g["rose"].shape == (n, 18) and g["rose"][-1].sum() > 0
+                if scene["relax"]["method"] == "cundall":
+                    # Cundall's damping relaxes to static equilibrium: the bulk particles'
+                    # mean resultant is a small part of the mean contact force
+                    assert np.all(g["unbalanced_force"][1:] < 1e-2), (c, g["unbalanced_force"][:])
     ordered(s, path)
     assert s["D"][-1][0, 0] < 0  # compression is negative
 
