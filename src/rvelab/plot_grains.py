@@ -42,6 +42,15 @@ def draw_grains(ax, x, shape, theta, contacts=None, *, face="0.85", edge="0.35",
     ax.set_yticks([])
 
 
+def _save(fig, png, dpi):
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(png, dpi=dpi)
+    plt.close(fig)
+    return png
+
+
 def stored_steps(h5, group):
     """Load steps with a stored configuration in ``group``."""
     if group not in h5 or "configuration" not in h5[group]:
@@ -95,10 +104,7 @@ def plot_roses(result, png=None):
         fig.suptitle(f"{h5.attrs.get('scene_name', Path(result).stem)}: orientations in 10 degree bins, "
                      f"fraction of all")
     png = Path(png or Path(result).with_name(Path(result).stem + "-roses.png"))
-    fig.tight_layout()
-    fig.savefig(png, dpi=70)
-    plt.close(fig)
-    return png
+    return _save(fig, png, 70)
 
 
 def plot_rve_states(result, png=None, steps=None):
@@ -143,10 +149,7 @@ def plot_rve_states(result, png=None, steps=None):
         fig.suptitle(f"{h5.attrs.get('scene_name', Path(result).stem)}: grains and force chains "
                      f"(line width: normal force, scaled per constraint)")
     png = Path(png or Path(result).with_name(Path(result).stem + "-grains.png"))
-    fig.tight_layout()
-    fig.savefig(png, dpi=80)
-    plt.close(fig)
-    return png
+    return _save(fig, png, 80)
 
 
 def plot_gravity(result, png=None):
@@ -196,7 +199,4 @@ def plot_gravity(result, png=None):
             ax.set_title(title, fontsize="small")
         fig.suptitle(str(h5.attrs.get("scene_name", Path(result).stem)))
     png = Path(png or Path(result).with_suffix(".png"))
-    fig.tight_layout()
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
-    return png
+    return _save(fig, png, 110)
