@@ -113,8 +113,12 @@ CASES = [
     ("kn-1e30", G2, [("normal_stiffness = 1e4", "normal_stiffness = 1e30")], {},
      r"\[scene\] timestep = 0\.002 is above the largest stable time step [\d.e+-]+ of a hooke contact of the "
      r"smallest particles .*\(or softer \[contact\] normal_stiffness"),
-    ("c_p-1e30", G3, [("youngs_modulus = 1e4", "normal_stiffness = 1e30\ntangential_stiffness = 1e4")], {},
+    ("c_p-1e30", G3, [("youngs_modulus = 1e4", "normal_stiffness = 1e30\ntangential_stiffness = 1e4"),
+                      ("normal_damping = 0.5\ntangential_damping = 1.0", "contact_damping = 0.01")], {},
      r"\[scene\] timestep = 0\.002 is above the largest stable time step [\d.e+-]+ of a Hertz contact"),
+    ("c_p-normal_damping", G3, [("youngs_modulus = 1e4", "normal_stiffness = 1e4\ntangential_stiffness = 1e4")],
+     {}, r"\[contact\] hertz with normal_stiffness c_p .* is damped by contact_damping alpha_c .*; "
+         r"normal_damping and tangential_damping belong to youngs_modulus and hooke"),
     ("timestep-1e10", G3, [("timestep = 2e-3", "timestep = 1e10")], {},
      r"\[scene\] timestep = 1e\+10 is above the largest stable time step 0\.0\d+ of a Hertz contact"),
     ("timestep-1e10-atomistic", CS, [("timestep = 0.001", "timestep = 1e10")], {},

@@ -7,7 +7,7 @@ relaxation history (granular) or None.
 
 * granular: quasi-static relaxation (:class:`rvelab.relax.QuasiStatic`), the
   contact fabric and rose, coordination, frame particles without contacts, and
-  how far the relaxed state is from equilibrium (:func:`unbalanced_force`);
+  how far the relaxed state is from equilibrium (:meth:`rvelab.relax.QuasiStatic.unbalanced`);
 * atomistic at 0 K (``[static]``): energy minimisation;
 * atomistic MD (``[md]``): thermostat, then time-averaged stresses with error
   bars (:func:`rvelab.sampling.sample_load_step`).
@@ -92,31 +92,6 @@ def configuration(lmp, particles):
     return out
 
 
-def unbalanced_force(lmp, frame_tags):
-    """How far a relaxed packing is from static equilibrium, as DEM codes measure it (YADE's
-    unbalanced force): the mean resultant force on the bulk particles over the mean normal
-    contact force, and the largest resultant on a bulk particle (force units). Frame
-    particles are left out (the constraint holds them). The contacts are this rank's."""
-    from lammps import LMP_SIZE_COLS, LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
-
-    n = lmp.get_natoms()
-    d = int(lmp.extract_setting("dimension"))
-    f = np.ctypeslib.as_array(lmp.gather_atoms("f", 1, 3), shape=(n * 3,)).reshape(n, 3)[:, :d]
-    bulk = np.ones(n, dtype=bool)
-    bulk[np.asarray(frame_tags, dtype=np.int64) - 1] = False
-    resultant = np.linalg.norm(f[bulk], axis=1)
-    rows = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS) or 0
-    if not rows or not len(resultant):
-        return float("nan"), float(resultant.max(initial=0.0))
-    cols = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_COLS)
-    pairs = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, cols)
-    contact = np.abs(pairs[:, 3])  # the pair force (discs, spheres) or the normal force (ellipses)
-    contact = contact[contact > 0]
-    if not len(contact):
-        return float("nan"), float(resultant.max())
-    return float(resultant.mean() / contact.mean()), float(resultant.max())
-
-
 def orientation_fabric(lmp):
     """Ellipses: fabric tensor sum m (x) m / N and rose (over [0, pi), in the x-y plane) of the
     grains' long axes m, from their quaternions (all ranks)."""
@@ -170,7 +145,6 @@ def load_step(scene, rve, c, frame=None, contact_history=None, notices=None):
 def _granular_step(scene, rve, c, frame, contact_history, notices):
     from rvelab.relax import QuasiStatic
 
-    relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], rve.where)
     plane = load_plane(scene)
     every = scene["output"]["configuration_every"] if scene.has("output") else CONFIGURATION_EVERY
     contacts = None
@@ -179,6 +153,8 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
         from rvelab.frame import Frame
 
         contacts = FrameContacts(Frame.read(frame), c, history=contact_history)
+    relax = QuasiStatic(scene["relax"], scene["scene"]["timestep"], scene["scene"]["seed"], rve.where,
+                        frame_tags=None if contacts is None else contacts.tags)
     lmp = rve.lmp
 
     def granular_step(k):
@@ -195,7 +171,7 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
         if every and k % every == 0:
             record["configuration"] = configuration(lmp, rve.particles)
         if contacts is not None:
-            ratio, worst = unbalanced_force(lmp, contacts.tags)
+            ratio, worst = relax.unbalanced(lmp)
             record.update(unbalanced_force=ratio, max_bulk_force=worst)
             per_atom = contacts.counts(lmp)
             without, lost = contacts.update(per_atom)

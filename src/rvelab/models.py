@@ -6,12 +6,18 @@ Contacts (``[contact]``) map onto ``pair_style granular``:
   ``hertz/material E damping nu``, Mindlin tangential stiffness from them
   (``mindlin NULL``), ``damping tsuji`` (a restitution-like ``normal_damping``);
 * ``hertz`` (3D) with ``normal_stiffness`` c_p and ``tangential_stiffness`` c_t
-  instead, the thesis's contact law (Box 8, 4.4, 5.1): normal force
-  P = c_p eps^(3/2) in the overlap eps, tangential T = c_t gamma. LAMMPS's
-  ``hertz k_n`` gives F = k_n sqrt(R_eff) delta^(3/2) with R_eff = r_i r_j /
-  (r_i + r_j), so k_n = c_p / sqrt(R_eff) of two spheres of the mean radius
-  (exact for equal spheres, within the radius spread otherwise), and
-  ``linear_history`` with k_t = c_t;
+  instead: the thesis's law (Box 8, 5.1, 5.3-5.4), read as Hertz's, P = c_p eps^(3/2)
+  in the overlap eps for a pair of the mean radius (doc/contact_laws.md says why
+  not the literal derivative of (5.1), (9/4) c_p eps^(1/2)). LAMMPS's ``hertz k_n``
+  gives F = k_n sqrt(R_eff) eps^(3/2) with R_eff = r_i r_j / (r_i + r_j); with
+  k_n = c_p / sqrt(R_m), R_m = r_mean / 2, every pair gets
+  P = c_p sqrt(R_eff / R_m) eps^(3/2): the thesis's force for the mean pair, Hertz's
+  dependence on the curvature for the others (0.87-1.11 c_p eps^(3/2) over the
+  radii 37-60.5 of Box 7). Contact damping (5.3-5.4) with ``contact_damping``
+  alpha_c: ``damping velocity`` with eta_n = alpha_c c_p, P_v = alpha_c c_p d(eps)/dt,
+  and ``linear_history`` with x_gamma = c_t / c_p, T_v = alpha_c c_t d(gamma)/dt.
+  Hardening (h of 4.21) has no LAMMPS tangential model; the thesis's spheres have
+  h = 0 (Box 8);
 * ``hooke`` (2D): ``hooke k_n eta_n`` with ``normal_stiffness`` k_n, tangential
   ``linear_history k_t x_gamma,t mu`` with ``tangential_stiffness`` k_t;
 * Coulomb friction mu = tan(``friction_angle``) in both;
@@ -21,13 +27,11 @@ Contacts (``[contact]``) map onto ``pair_style granular``:
   ``hardening`` h and ``contact_damping`` alpha_c, the penetration measure
   ``measure`` = "area" (the thesis's a^c / l^c) or "depth".
 
-The thesis's 3D spheres (Box 8) have c_p = c_t = 1.4e7, a friction angle of 25
-degrees (mu = 0.466) and no hardening; its contact damping (alpha_c = 0.01, Box
-9) is a viscous term proportional to the stiffness, for which the damping
-coefficients stand. Its 2D grains (Boxes 3 and 5: c_p = c_t = 1e8, h = 1e4,
-friction angle 30 or 20 degrees, alpha_c = 0.001 or 0.01) take ``ellipse``,
-which has the hardening and the damping as written (discs too, written as
-ellipses with a = b and ``measure = "depth"``).
+The thesis's 3D spheres (Box 8-9) have c_p = c_t = 1.4e7, a friction angle of 25
+degrees (mu = 0.466), no hardening and alpha_c = 0.01. Its 2D grains (Boxes 3 and
+5: c_p = c_t = 1e8, h = 1e4, friction angle 30 or 20 degrees, alpha_c = 0.001 or
+0.01) take ``ellipse``, which has the hardening and the damping as written (discs
+too, written as ellipses with a = b and ``measure = "depth"``).
 """
 
 import math
@@ -56,9 +60,10 @@ def contact_commands(contact, scene_path="<scene>", mean_radius=None):
         if not (contact["tangential_stiffness"] > 0 and mean_radius and mean_radius > 0):
             raise SetupError(f"scene {scene_path}: [contact] hertz with normal_stiffness c_p needs "
                              f"tangential_stiffness c_t > 0 (got {contact['tangential_stiffness']})")
-        kn = contact["normal_stiffness"] / math.sqrt(0.5 * mean_radius)
-        coeff = (f"hertz {kn!r} {damp!r} tangential linear_history "
-                 f"{float(contact['tangential_stiffness'])!r} {float(contact['tangential_damping'])!r} {mu!r}")
+        cp, ct, alpha_c = contact["normal_stiffness"], contact["tangential_stiffness"], contact["contact_damping"]
+        kn = cp / math.sqrt(0.5 * mean_radius)
+        coeff = (f"hertz {kn!r} {float(alpha_c * cp)!r} tangential linear_history {float(ct)!r} "
+                 f"{float(ct / cp)!r} {mu!r} damping velocity")
     elif contact["model"] == "hertz":
         e, nu = contact["youngs_modulus"], contact["poisson"]
         if not (e > 0 and 0 <= nu < 0.5):

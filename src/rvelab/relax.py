@@ -22,6 +22,16 @@ particle) ends at once.
 
 * ``cundall``: Cundall's local non-viscous damping (``fix damping/cundall``)
   with the same coefficient on forces and torques.
+
+The end of a load step (``criterion``):
+
+* ``kinetic`` (the thesis's): E_kin / E_kin,max <= ``tol``;
+* ``unbalanced`` (static equilibrium, as DEM codes such as YADE measure it): the
+  unbalanced-force ratio, the mean resultant force on the bulk particles over the
+  mean contact force (:meth:`QuasiStatic.unbalanced`), at most ``unbalanced_tol``
+  (default 1e-3). The thesis's schedule damps the motion before the packing gets
+  there (the ratio stays at 0.05-0.6 where it freezes): this criterion goes with
+  ``cundall``, whose damping leaves the static state alone.
 """
 
 from dataclasses import dataclass, field
@@ -46,10 +56,15 @@ class RelaxResult:
 
 
 class QuasiStatic:
-    """Relaxation of one ``[relax]`` section on one LAMMPS instance."""
+    """Relaxation of one ``[relax]`` section on one LAMMPS instance.
 
-    def __init__(self, relax, timestep, seed=1, where="relax"):
+    ``frame_tags``: the particles the constraint holds, left out of the unbalanced
+    force (needed for :meth:`unbalanced` and ``criterion = "unbalanced"``).
+    """
+
+    def __init__(self, relax, timestep, seed=1, where="relax", frame_tags=None):
         self.p, self.dt, self.seed, self.where = relax, timestep, seed, where
+        self.frame_tags = None if frame_tags is None else [int(t) for t in frame_tags]
 
     def setup(self, lmp):
         """Integrator, kinetic-energy computes and (Cundall) damping.
@@ -77,7 +92,23 @@ class QuasiStatic:
             lines += ["fix rvelab_nve all nve/sphere", f"fix {FIX} all damping/cundall {g!r} {g!r}"]
         else:
             lines.append(f"fix {FIX} all rve/relax alpha {float(self.p['alpha_g0'])!r}")
+        if self.frame_tags is not None:
+            lines += _unbalanced_computes(self.frame_tags, "rve/ellipse/contacts" if ellipses
+                                          else "pair/local force cutoff radius")
         commands(lmp, lines, where=self.where)
+
+    def unbalanced(self, lmp):
+        """(ratio, largest resultant on a bulk particle): the mean resultant force on the bulk
+        particles over the mean contact force (normal force for ellipses, pair force for
+        discs and spheres). All ranks get the same numbers. Without contacts the ratio is 0
+        when the bulk carries no force (nothing to balance), else infinite."""
+        if self.frame_tags is None:
+            raise ValueError(f"{self.where}: the unbalanced force needs the frame's tags (QuasiStatic frame_tags)")
+        mean_f, max_f = (lmp.extract_compute(f"rvelab_unb_{k}", 0, 0) for k in ("mean", "max"))
+        contact = lmp.extract_compute("rvelab_unb_contact", 0, 0)
+        if contact > 0:
+            return mean_f / contact, max_f
+        return (0.0 if mean_f == 0 else float("inf")), max_f
 
     def kinetic_energy(self, lmp):
         return lmp.extract_compute("rvelab_ke", 0, 0) + lmp.extract_compute("rvelab_erot", 0, 0)
@@ -97,6 +128,35 @@ class QuasiStatic:
             # a configuration with nothing to relax moves at round-off level: compare
             # with the potential energy (pair and penalty) instead of its own maximum
             floor = max(1e-14 * abs(lmp.get_thermo("pe")), 1e-24) * lmp.get_natoms()
-            if ke <= p["tol"] * kmax or kmax <= floor:
+            if p["criterion"] == "unbalanced":
+                done = self.unbalanced(lmp)[0] <= p["unbalanced_tol"]
+            else:
+                done = ke <= p["tol"] * kmax or kmax <= floor
+            if done:
                 return RelaxResult(n, True, ke, kmax, history)
         return RelaxResult(n, False, ke, kmax, history)
+
+
+def _unbalanced_computes(frame_tags, pair_compute):
+    """Groups and computes of :meth:`QuasiStatic.unbalanced` (bulk = all but the frame)."""
+    ids = " ".join(_ranges(sorted(frame_tags)))
+    column = "[4]" if pair_compute.startswith("rve/") else ""  # the ellipses' normal force, the pair force
+    return [f"group rvelab_frame id {ids}" if ids else "group rvelab_frame empty",
+            "group rvelab_bulk subtract all rvelab_frame",
+            "variable rvelab_fmag atom sqrt(fx*fx+fy*fy+fz*fz)",
+            "compute rvelab_unb_mean rvelab_bulk reduce ave v_rvelab_fmag",
+            "compute rvelab_unb_max rvelab_bulk reduce max v_rvelab_fmag",
+            f"compute rvelab_unb_pairs all {pair_compute}",
+            f"compute rvelab_unb_contact all reduce aveabs c_rvelab_unb_pairs{column} inputs local"]
+
+
+def _ranges(tags):
+    """Tags as LAMMPS id ranges (``3:7 9 12:13``)."""
+    out, i = [], 0
+    while i < len(tags):
+        j = i
+        while j + 1 < len(tags) and tags[j + 1] == tags[j] + 1:
+            j += 1
+        out.append(f"{tags[i]}:{tags[j]}" if j > i else f"{tags[i]}")
+        i = j + 1
+    return out

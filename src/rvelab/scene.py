@@ -66,7 +66,7 @@ SCHEMA = {
         "normal_damping": ((int, float), 0.5),
         "tangential_damping": ((int, float), 0.5),
         "hardening": ((int, float), 0.0),  # ellipse: h of the cohesion h alpha (4.21, 5.1)
-        "contact_damping": ((int, float), 0.0),  # ellipse: alpha_c (5.4)
+        "contact_damping": ((int, float), 0.0),  # ellipse, hertz with c_p: alpha_c (5.4)
         "measure": (str, "area"),  # ellipse: the thesis's a/l (4.15) or the depth
     },
     "potential": {
@@ -98,7 +98,9 @@ SCHEMA = {
     },
     "relax": {
         "method": (str, "thesis"),  # thesis | cundall
+        "criterion": (str, "kinetic"),  # kinetic (the thesis's E_kin / E_kin,max) | unbalanced
         "tol": ((int, float), 1e-8),
+        "unbalanced_tol": ((int, float), 1e-3),
         "max_steps": (int, 20000),
         "chunk": (int, 50),
         "alpha_g0": ((int, float), 20.0),
@@ -228,7 +230,9 @@ RULES = {
     },
     "relax": {
         "method": choice("thesis", "cundall"),
+        "criterion": choice("kinetic", "unbalanced"),
         "tol": number(gt=0, lt=1),
+        "unbalanced_tol": number(gt=0, lt=1, why="mean resultant on the bulk over the mean contact force"),
         "max_steps": count(1),
         "chunk": count(1),
         "alpha_g0": number(ge=0, why="the thesis schedule's initial damping"),
@@ -548,6 +552,11 @@ def _check_combinations(s, raw, path):
             if c["normal_stiffness"] > 0 and not c["tangential_stiffness"] > 0:
                 fail(f"[contact] hertz with normal_stiffness c_p needs tangential_stiffness c_t > 0, "
                      f"got {c['tangential_stiffness']}")
+            damping_keys = [k for k in ("normal_damping", "tangential_damping") if given("contact", k)]
+            if c["normal_stiffness"] > 0 and damping_keys:
+                fail(f"[contact] hertz with normal_stiffness c_p (the thesis's law) is damped by "
+                     f"contact_damping alpha_c (5.3-5.4: P_v = alpha_c c_p d(eps)/dt, T_v = alpha_c c_t "
+                     f"d(gamma)/dt); {' and '.join(damping_keys)} belong to youngs_modulus and hooke")
             if c["youngs_modulus"] > 0 and not c["normal_damping"] <= 1:
                 fail(f"[contact] normal_damping of hertz with youngs_modulus (damping tsuji: a coefficient "
                      f"of restitution) must be in [0, 1], got {c['normal_damping']}")

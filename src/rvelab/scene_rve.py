@@ -24,7 +24,8 @@ def build_rve(scene):
     b, seed = scene["build"], scene["scene"]["seed"]
     if b["setup"]:
         if b["setup"] in build.GRANULAR:
-            return build.granular_setup(b["setup"], seed=seed, density=b["density"])
+            return build.granular_setup(b["setup"], seed=seed, density=b["density"],
+                                        particles=b["particles"] or None)
         if b["setup"] in build.CRYSTAL:
             kw = {"mass": b["mass"]}
             if b["lattice_constant"]:

@@ -145,11 +145,14 @@ def _with_thesis(rve, name, setup):
     return rve
 
 
-def granular_setup(name, seed=1, density=1.0, **overrides):
+def granular_setup(name, seed=1, density=1.0, particles=None, **overrides):
     """Build one of the thesis-like granular setups (:data:`GRANULAR`).
 
-    ``density``: the particles' (mass per volume, in 2D per area); ``overrides``
-    replace packing parameters (``n``, ``compress_steps`` ...).
+    ``density``: the particles' (mass per volume, in 2D per area); ``particles``:
+    the setup at another size (the quick variants of the thesis's examples), that
+    many grains in the periodic cell with the setup's grain sizes, its cell volume
+    and circle radius scaled with the count; ``overrides`` replace packing
+    parameters (``n``, ``compress_steps`` ...).
     """
     from rvelab.builders.ellipses import ellipse_packing
     from rvelab.builders.granular import granular_rve, periodic_packing
@@ -158,7 +161,14 @@ def granular_setup(name, seed=1, density=1.0, **overrides):
     if name not in GRANULAR:
         raise SetupError(f"granular_setup: unknown setup {name!r}; allowed: {', '.join(GRANULAR)}")
     setup = GRANULAR[name]
-    kw = dict(setup["packing"])
+    kw, rve_kw = dict(setup["packing"]), dict(setup["rve"])
+    if particles is not None:
+        scale = int(particles) / kw["n"]
+        kw["n"] = int(particles)
+        if "volume" in kw:
+            kw["volume"] *= scale
+        if "circle_radius" in rve_kw:
+            rve_kw["circle_radius"] *= scale ** (1.0 / kw["dimension"])
     kw.update(overrides)
     grains = kw.pop("grains", "discs")
     if grains == "ellipses":
@@ -173,7 +183,7 @@ def granular_setup(name, seed=1, density=1.0, **overrides):
         if grains == "round":  # discs written as ellipses with a = b, for the ellipses' contact law
             packing = replace(packing, semi_axes=np.stack([packing.radii, packing.radii], axis=1),
                               orientations=np.zeros(len(packing.radii)))
-    return _with_thesis(granular_rve(packing, density=density, **setup["rve"]), name, setup)
+    return _with_thesis(granular_rve(packing, density=density, **rve_kw), name, setup)
 
 
 def crystal_setup(name, **overrides):

@@ -77,7 +77,7 @@ def build_seconds(scene):
     from rvelab.builders.thesis import GRANULAR
 
     if b["setup"] in GRANULAR:
-        n = GRANULAR[b["setup"]]["packing"]["n"]
+        n = b["particles"] or GRANULAR[b["setup"]]["packing"]["n"]
     elif b["builder"] == "granular":
         n = b["particles"]
     else:

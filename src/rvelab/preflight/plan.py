@@ -78,8 +78,14 @@ def rve_plan(scene, fail):
         dim, n = pk["dimension"], setup["thesis"]["atoms"]
         granular_particles(parts, pk["radii"], b["density"], ellipses=pk.get("grains") in ("ellipses", "round"))
         source = f"setup {b['setup']} (thesis {setup['section']}: {setup['description']})"
+        if b["particles"]:  # the setup at another size
+            n = rve_particles(b["particles"], dim, setup["rve"]["shape"])
+            source += f" at {b['particles']} grains in the periodic cell"
     elif b["setup"] in CRYSTAL:
         setup = CRYSTAL[b["setup"]]
+        if b["particles"]:
+            fail(f"[build] particles resizes a granular setup; {b['setup']!r} is a crystal setup (its size is "
+                 f"the thesis's)")
         dim = 3 if setup["builder"] == "fcc_cube" else 2
         n = setup["thesis"]["atoms"]
         a = b["lattice_constant"] or setup["args"]["a"]

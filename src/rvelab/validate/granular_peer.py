@@ -152,7 +152,7 @@ class PeriodicPackingBox(OwnsLammps):
                  where=where)
         commands(self.lmp, [f"timestep {dt!r}", "neighbor 0.1 bin", "neigh_modify every 1 delay 0 check yes",
                             "compute rvelab_p all pressure NULL virial"], where=where)
-        self.relaxation = QuasiStatic(scene["relax"], dt, where=where)
+        self.relaxation = QuasiStatic(scene["relax"], dt, where=where, frame_tags=())
         self.relaxation.setup(self.lmp)
 
     def load_step(self, F):
