@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 
 from rvelab import results
-from rvelab.cli import RUNNERS, _function, default_scene
+from rvelab.cli import default_scene
+from rvelab.runners import RUNNERS, function as _function
 from rvelab.scene import load_scene
 
 SCENES = Path(__file__).resolve().parents[1] / "inputs" / "scenes"

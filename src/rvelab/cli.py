@@ -1,37 +1,20 @@
 """Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``,
-``rvelab check``, ``rvelab run``, ``rvelab plot``, ``rvelab validate``.
+``rvelab check``, ``rvelab run``, ``rvelab plot``, ``rvelab validate``, ``rvelab thesis list|run|report``.
 
-``run`` and ``demo`` hand a scene to the runner of its kind (:data:`RUNNERS`),
-``plot`` a result file to the plot of its kind (:data:`PLOTS`).
+``run`` and ``demo`` hand a scene to the runner of its kind (:data:`rvelab.runners.RUNNERS`),
+``plot`` a result file to the plot of its kind (:data:`rvelab.runners.PLOTS`).
 """
 
 import argparse
 import importlib.metadata as md
 import sys
-from importlib import import_module
 from importlib.resources import files
 
 import rvelab
-
-#: scene kind -> (module, function) that runs it: ``f(scene, out, resume=..., progress=...)``
-RUNNERS = {
-    "granular": ("rvelab.driver", "run_scene"),
-    "atomistic": ("rvelab.driver", "run_scene"),
-    "fe2": ("rvelab.fe2.solver", "run_fe2"),
-    "gravity": ("rvelab.gravity", "run_gravity"),
-}
-
-#: result kind -> (module, function) of its overview plot ``f(result, png) -> png``; others: the default
-PLOTS = {"fe2": ("rvelab.fe2.plot", "plot_fe2"), "gravity": ("rvelab.plot_grains", "plot_gravity")}
-DEFAULT_PLOT = ("rvelab.plot", "plot_result")
+from rvelab.runners import DEFAULT_PLOT, PLOTS, RUNNERS, function as _function
 
 ALLOW_CHANGES = ("with --resume: accept a scene changed in what cannot alter completed steps "
                  "([output] keys, load steps appended at the end, another rvelab version)")
-
-
-def _function(entry):
-    module, name = entry
-    return getattr(import_module(module), name)
 
 
 def default_scene(quick=False):
@@ -288,6 +271,9 @@ def main(argv=None):
     val.add_argument("--quick", action="store_true", help="the small CI set (about a minute) instead of the full benchmark")
     val.add_argument("--out", default="results/validation", help="directory for CSV tables, summary and plots")
     val.set_defaults(func=cmd_validate)
+    from rvelab.thesis.commands import add_parser as add_thesis_parser
+
+    add_thesis_parser(sub)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

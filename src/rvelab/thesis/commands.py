@@ -1,0 +1,73 @@
+"""``rvelab thesis list|run|report``: the thesis's examples of chapter 5 in one command each."""
+
+from pathlib import Path
+
+from rvelab.thesis.examples import EXAMPLES, example
+from rvelab.thesis.relations import QUICK_CHECKS
+from rvelab.thesis.report import failed_checks, tables, write_report
+from rvelab.thesis.runs import DEFAULT_RESULTS, run, status
+
+
+def _selected(name, quick):
+    chosen = list(EXAMPLES) if name == "all" else [example(name)]
+    return [e for e in chosen if e.quick] if quick else chosen
+
+
+def cmd_list(args):
+    print(f"{'example':24}{'section':9}{'figures':28}{'full run':>12}  status ({args.results})")
+    for e in EXAMPLES:
+        minutes = f"{e.minutes:.0f} min" if e.minutes else "-"
+        quick = "" if e.quick else " (no quick variant)"
+        print(f"{e.name:24}{e.section:9}{e.figures:28}{minutes:>12}  {status(e, args.results)}{quick}")
+    return 0
+
+
+def cmd_run(args):
+    results = Path(args.results)
+    for e in _selected(args.example, args.quick):
+        for seed in args.seeds or [None]:
+            out = run(e, results, quick=args.quick, seed=seed, progress=(lambda line: None) if args.quiet else print)
+            print(f"{e.name}: {out}")
+    if not args.quick:
+        return 0
+    rows, compared, _ = tables(results, quick=True, examples=_selected(args.example, True))
+    bad = failed_checks(rows, compared, QUICK_CHECKS)
+    for name, table in list(rows.items()) + [("between examples", compared)]:
+        for row in table:
+            mark = {True: "ok  ", False: "FAIL", None: "    "}[row.holds]
+            print(f"{mark} {name}: {row.quantity}: {row.rvelab} (thesis: {row.thesis})")
+    if bad:
+        print(f"rvelab thesis: {len(bad)} relation(s) the quick variants must show do not hold: "
+              + "; ".join(f"{n}: {r.quantity}" for n, r in bad))
+        return 1
+    return 0
+
+
+def cmd_report(args):
+    intro = Path(args.intro).read_text() if args.intro else ""
+    doc, rows, compared = write_report(args.results, args.doc, args.figures, quick=args.quick, intro=intro)
+    print(f"wrote {doc} ({sum(len(t) for t in rows.values()) + len(compared)} rows, "
+          f"{len(rows)} examples with results)")
+    return 0
+
+
+def add_parser(sub):
+    t = sub.add_parser("thesis", help="the thesis's examples of chapter 5: list, run, report")
+    kinds = t.add_subparsers(dest="action", required=True)
+    ls = kinds.add_parser("list", help="every example with its section, figures, run time and status")
+    ls.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the result files")
+    ls.set_defaults(func=cmd_list)
+    r = kinds.add_parser("run", help="run (or resume) an example or all; --quick: the CI variants, checked")
+    r.add_argument("example", help="an example of 'rvelab thesis list' or all")
+    r.add_argument("--quick", action="store_true", help="the quick variants, then check their relations")
+    r.add_argument("--seeds", type=int, nargs="+", help="other seeds (default: the scene's own)")
+    r.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the result files")
+    r.add_argument("--quiet", action="store_true", help="no progress lines")
+    r.set_defaults(func=cmd_run)
+    rep = kinds.add_parser("report", help="doc/thesis.md and its figures from the result files")
+    rep.add_argument("--results", default=str(DEFAULT_RESULTS))
+    rep.add_argument("--doc", default="doc/thesis.md")
+    rep.add_argument("--figures", default="doc/figures")
+    rep.add_argument("--intro", help="Markdown file to put before the examples")
+    rep.add_argument("--quick", action="store_true", help="report the quick variants' results")
+    rep.set_defaults(func=cmd_report)

@@ -1,0 +1,99 @@
+"""The thesis's examples of chapter 5: scene, quick variant, figures and the relations the report checks.
+
+Each :class:`Example` names a scene of ``rvelab/scenes/thesis/`` with the
+thesis's data and its ``-quick`` variant for CI. :class:`Panel` is one diagram
+of a thesis figure, in the thesis's axes and signs. ``relations`` name the
+checks of :mod:`rvelab.thesis.relations` that apply; :data:`COMPARISONS` are
+the thesis's statements about two examples (the larger circular RVE is
+stiffer, ...). ``minutes``: the full run's wall time on this project's 2-core
+machines (all constraints, one seed), measured as doc/thesis.md says.
+"""
+
+from dataclasses import dataclass
+from importlib.resources import files
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One diagram: ``sign`` sigma_ij against the compression (``x = "compression"``: -Delta F_kk, over the
+    compression steps) or the shear component of F (``x = "shear"``, over the shear steps)."""
+
+    figure: str
+    i: int
+    j: int
+    sign: float
+    x: str
+
+
+@dataclass(frozen=True)
+class Example:
+    name: str
+    section: str
+    title: str
+    figures: str
+    panels: tuple = ()
+    relations: tuple = ()
+    quick: bool = True
+    minutes: float | None = None
+    variant_of: str | None = None
+
+    def scene_file(self, quick=False):
+        """The scene (or its quick variant) as a path."""
+        return files("rvelab") / "scenes" / "thesis" / (f"{self.name}-quick.toml" if quick else f"{self.name}.toml")
+
+
+RVE_2D = ("counts", "bound_order", "at_rest", "equilibrium", "dilatancy", "coordination")
+PANELS_2D = (Panel("35a", 0, 0, -1.0, "compression"), Panel("35b", 0, 1, 1.0, "shear"),
+             Panel("36a", 0, 0, -1.0, "shear"), Panel("36b", 1, 1, -1.0, "shear"))
+PANELS_3D = (Panel("a", 0, 0, -1.0, "compression"), Panel("b", 0, 0, -1.0, "shear"),
+             Panel("c", 0, 2, 1.0, "shear"), Panel("d", 2, 2, -1.0, "shear"))
+
+
+def _panels(prefix, panels):
+    return tuple(Panel(f"{prefix}{p.figure}", p.i, p.j, p.sign, p.x) for p in panels)
+
+
+EXAMPLES = (
+    Example("ellipses-256", "5.3.1", "rectangular periodic RVE of 256 ellipses, path 5.7", "Figs. 34-38",
+            PANELS_2D, RVE_2D + ("roses",), minutes=None),
+    Example("discs-256", "5.3.1", "its disc variant (Fig. 34's caption says discs)", "Figs. 34-38",
+            PANELS_2D, RVE_2D, quick=False, variant_of="ellipses-256"),
+    Example("ellipses-256-sawtooth", "5.3.2", "the 256-ellipse RVE under cyclic shear", "Fig. 40",
+            (Panel("40a", 0, 1, 1.0, "shear"), Panel("40b", 1, 1, 1.0, "shear")),
+            ("bound_order", "at_rest", "residual_shear")),
+    Example("ellipses-305-circle", "5.3.3", "circular RVE of 305 ellipses, D and S", "Figs. 41-43",
+            (Panel("42a", 1, 1, -1.0, "compression"), Panel("42b", 0, 1, 1.0, "shear"),
+             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D),
+    Example("ellipses-161-circle", "5.3.3", "circular RVE of 161 ellipses, D and S", "Figs. 42-43",
+            (Panel("42a", 1, 1, -1.0, "compression"), Panel("42b", 0, 1, 1.0, "shear"),
+             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D),
+    Example("ellipses-187-wavy", "5.3.4", "periodic RVE of 187 grains with wavy sides", "Figs. 44-47",
+            (Panel("45a", 0, 0, -1.0, "compression"), Panel("45b", 0, 1, 1.0, "shear"),
+             Panel("46a", 0, 0, -1.0, "shear"), Panel("46b", 1, 1, -1.0, "shear")), RVE_2D),
+    Example("discs-187-wavy", "5.3.4", "its disc variant (Fig. 44's caption says circular granules)",
+            "Figs. 44-47", (Panel("45a", 0, 0, -1.0, "compression"), Panel("45b", 0, 1, 1.0, "shear")),
+            RVE_2D, quick=False, variant_of="ellipses-187-wavy"),
+    Example("spheres-513", "5.4.1", "cubic periodic RVE of 513 spheres, path 5.9", "Figs. 48b, 49, 52-55",
+            _panels("54", PANELS_3D), RVE_2D + ("jamming",)),
+    Example("spheres-4076", "5.4.1", "cubic periodic RVE of 4076 spheres, path 5.9", "Figs. 48a, 50, 51, 53, 55",
+            _panels("51", PANELS_3D), RVE_2D + ("jamming",)),
+)
+
+#: (larger, smaller, relation): the thesis's statements about two examples (:mod:`rvelab.thesis.relations`)
+COMPARISONS = (
+    ("ellipses-305-circle", "ellipses-161-circle", "stiffer_in_compression_larger"),
+    ("spheres-4076", "spheres-513", "stiffer_in_compression_smaller"),
+    ("spheres-4076", "spheres-513", "narrower_gap_larger"),
+    ("spheres-4076", "spheres-513", "coordination_converges"),
+)
+
+BY_NAME = {e.name: e for e in EXAMPLES}
+
+
+def example(name):
+    """The example called ``name``; a clear error naming the allowed ones otherwise."""
+    from rvelab.errors import SetupError
+
+    if name not in BY_NAME:
+        raise SetupError(f"rvelab thesis: unknown example {name!r}; allowed: {', '.join(BY_NAME)} or all")
+    return BY_NAME[name]

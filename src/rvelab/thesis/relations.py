@@ -1,0 +1,296 @@
+"""The thesis's statements as checked relations on result files: one :class:`Row` each.
+
+A :class:`Row` is quantity | thesis | rvelab | holds | note; ``holds`` is True
+or False where the thesis states a relation and None where it only reports a
+number (or the quick size cannot show it: ``quick_checks`` are the relations
+CI asserts on the quick variants). Values over several seeds are shown as
+``mean (min-max, n seeds)``.
+"""
+
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+#: relations the quick variants can show (``rvelab thesis run --quick`` fails if one does not hold)
+QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear")
+
+
+@dataclass
+class Row:
+    quantity: str
+    thesis: str
+    rvelab: str
+    holds: bool | None = None
+    note: str = ""
+    relation: str = ""  # the relation (function) that made the row
+
+
+class Result:
+    """One result file of a thesis example: its constraint groups as arrays, its scene and RVE summary."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        with h5py.File(self.path, "r") as h5:
+            self.scene = tomllib.loads(h5.attrs["scene"])
+            self.dimension = int(h5.attrs.get("dimension", 3))
+            self.groups = {c: {k: h5[c][k][:] for k in h5[c] if k not in ("relaxation", "configuration")}
+                           for c in "DPS" if c in h5}
+        summary = self.path.with_suffix(".work") / "summary.json"
+        if not summary.exists():
+            summary = Path(str(self.path) + ".work") / "summary.json"
+        self.summary = json.loads(summary.read_text()) if summary.exists() else {}
+
+    @property
+    def constraints(self):
+        return list(self.groups)
+
+    @property
+    def n_compression(self):
+        """Load steps up to the end of the compression (F = 1 is step 0)."""
+        return int(self.scene["load"].get("compression_steps", 0))
+
+    def shear_axes(self):
+        if self.scene["load"]["path"] == "triaxial_shear":
+            return (0, 2) if self.dimension == 3 else (0, 1)
+        i, j = self.scene["load"].get("shear_component", [1, 2])
+        return i - 1, j - 1
+
+    def x(self, c, kind):
+        """The abscissa of a panel: -Delta F_11 (compression) or the driven F_ij (shear)."""
+        f = self.groups[c]["F"]
+        if kind == "compression":
+            return 1.0 - f[:, 0, 0]
+        i, j = self.shear_axes()
+        return f[:, i, j]
+
+    def phase(self, kind):
+        k = self.n_compression
+        return slice(0, k + 1) if kind == "compression" else slice(k, None)
+
+
+def _fmt(values, digits=4):
+    v = np.atleast_1d(np.asarray(values, dtype=float))
+    if len(v) == 1:
+        return f"{v[0]:.{digits}g}"
+    return f"{v.mean():.{digits}g} ({v.min():.{digits}g}-{v.max():.{digits}g}, {len(v)} seeds)"
+
+
+def _all(results, f):
+    return [f(r) for r in results]
+
+
+# -- relations of one example (``results``: its runs, one per seed) --------------------------------
+def counts(results):
+    rows = []
+    s = [r.summary for r in results if r.summary]
+    if not s:
+        return [Row("counts", "", "no RVE summary next to the result", None)]
+    thesis = s[0].get("thesis", {})
+    for key in ("atoms", "frame", "links"):
+        if key in thesis:
+            rows.append(Row(f"particles: {key}", str(thesis[key]), _fmt([x[key] for x in s]), None,
+                            "the thesis's packings cannot be rebuilt: counts scatter with the seed"))
+    phi = [x["packing_fraction"] for x in s]
+    if "packing_fraction" in thesis:
+        rows.append(Row("volume density rho~ (frame particles cut by V)", str(thesis["packing_fraction"]),
+                        _fmt(phi), None))
+    elif "porosity" in thesis:
+        rows.append(Row("porosity", str(thesis["porosity"]), _fmt([1 - p for p in phi]), None))
+    if "volume" in thesis:
+        rows.append(Row("|V|", f"{thesis['volume']:.8g}", _fmt([x["volume"] for x in s], 8), None))
+    return rows
+
+
+def bound_order(results):
+    """D >= P >= S on |sigma_11|, |sigma_22| (3D: |sigma_33|) and the driven shear stress."""
+    rows = []
+    if len(results[0].constraints) < 2:
+        return [Row("bound order", "D >= P >= S", f"only {results[0].constraints} ran", None)]
+    i, j = results[0].shear_axes()
+    comps = [(0, 0), (2, 2) if results[0].dimension == 3 else (1, 1), (i, j)]
+    for a, b in comps:
+        fractions, ends = [], []
+        for r in results:
+            cs = [c for c in "DPS" if c in r.groups]
+            s = np.array([np.abs(r.groups[c]["sigma"][1:, a, b]) for c in cs])
+            ok = np.all(s[:-1] >= s[1:], axis=0)
+            fractions.append(ok.mean())
+            k = r.n_compression - 1
+            peak = int(np.argmax(np.abs(r.groups[cs[0]]["F"][1:, i, j])))  # the end of a monotone path
+            ends.append(bool(ok[peak]) and (bool(ok[k]) if (a, b) != (i, j) else True))
+        rows.append(Row(f"bound order on |sigma_{a + 1}{b + 1}|", "D >= P >= S along the path",
+                        f"holds at {_fmt(np.array(fractions) * 100, 3)} % of the load steps", all(ends),
+                        "checked at the end of compression and at the largest shear"))
+    return rows
+
+
+def at_rest(results):
+    """Mean kinetic energy back to (tol times) zero at the end of each load step."""
+    frac = [np.mean([np.mean(g["converged"][1:]) for g in r.groups.values()]) for r in results]
+    tol = results[0].scene.get("relax", {}).get("tol", 1e-8)
+    return [Row("E_kin / E_kin,max at the end of each load step", f"<= tol = {tol:g}",
+                f"met at {_fmt(np.array(frac) * 100, 4)} % of the load steps", bool(min(frac) == 1.0))]
+
+
+def equilibrium(results):
+    """The unbalanced force the thesis's criterion leaves (not in the thesis)."""
+    rows = []
+    for c in results[0].constraints:
+        u = [r.groups[c]["unbalanced_force"][1:] for r in results if "unbalanced_force" in r.groups.get(c, {})]
+        if not u:
+            continue
+        u = [x[np.isfinite(x)] for x in u]
+        rows.append(Row(f"unbalanced-force ratio at the end of a load step, {c}", "not reported",
+                        f"median {_fmt([np.median(x) for x in u], 2)}, largest {_fmt([x.max() for x in u], 2)}",
+                        None, "mean resultant on bulk particles over the mean contact force"))
+    return rows
+
+
+def dilatancy(results):
+    """Under S the volume density falls once the shear starts (the thesis's 'void ratio decreases' is a misprint)."""
+    if "S" not in results[0].groups:
+        return []
+    start, end = [], []
+    for r in results:
+        v = r.groups["S"]["volume"]
+        phi0 = r.summary.get("packing_fraction", 1.0) * r.summary.get("volume", v[0])
+        k = r.n_compression
+        start.append(phi0 / v[k])
+        end.append(phi0 / v[-1])
+    start, end = np.array(start), np.array(end)
+    return [Row("S: volume density at the start / end of the shear", "falls: dilatancy (Fig. 55b; the printed "
+                "'the void ratio decreases' is a misprint: it increases)", f"{_fmt(start, 6)} -> {_fmt(end, 6)}",
+                bool(np.all(end < start)))]
+
+
+def residual_shear(results):
+    """Sawtooth: negative sigma_12 after unloading to F_12 = 0 (5.3.2)."""
+    rows = []
+    for c in results[0].constraints:
+        vals = []
+        for r in results:
+            g = r.groups[c]
+            i, j = r.shear_axes()
+            f = g["F"][:, i, j]
+            k = r.n_compression
+            back = [n for n in range(k + 2, len(f)) if f[n] == 0.0]
+            vals.append(g["sigma"][back[0], i, j] if back else np.nan)
+        rows.append(Row(f"{c}: sigma_12 back at F_12 = 0", "negative (residual stress)", _fmt(vals),
+                        bool(np.all(np.array(vals) < 0))))
+    return rows
+
+
+def coordination(results):
+    rows = []
+    for c in results[0].constraints:
+        k = results[0].n_compression
+        z0 = [r.groups[c]["coordination"][k] for r in results]
+        z1 = [r.groups[c]["coordination"][-1] for r in results]
+        rows.append(Row(f"{c}: coordination number at the start / end of the shear", "Figs. 55a (3D)",
+                        f"{_fmt(z0, 3)} -> {_fmt(z1, 3)}", None))
+    return rows
+
+
+def jamming(results):
+    """Is the RVE jammed when the shear starts: coordination, stress and frame particles without contacts."""
+    rows = []
+    for c in results[0].constraints:
+        k = results[0].n_compression
+        z = [r.groups[c]["coordination"][k] for r in results]
+        s = [r.groups[c]["sigma"][k, 0, 0] for r in results]
+        loose = [r.groups[c]["frame_without_contacts"][k] for r in results if "frame_without_contacts" in r.groups[c]]
+        rows.append(Row(f"{c}: at the start of the shear: coordination, sigma_11, frame particles without contact",
+                        "not stated (rho~ 0.50-0.52 is below random loose packing)",
+                        f"z = {_fmt(z, 3)}, sigma_11 = {_fmt(s, 3)}, {_fmt(loose, 3) if loose else '-'}",
+                        None, "z >= 4 (frictional isostatic) and sigma != 0 mark a jammed packing"))
+    return rows
+
+
+def roses(results):
+    return []  # the rose diagrams are figures (Fig. 38), drawn by the report
+
+
+RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, dilatancy, residual_shear,
+                                      coordination, jamming, roses)}
+
+
+# -- relations between two examples ------------------------------------------------------------------
+def _end_of_compression(results, c, a=0):
+    return [abs(r.groups[c]["sigma"][r.n_compression, a, a]) for r in results]
+
+
+def stiffer_in_compression_larger(larger, smaller):
+    a = 1 if larger[0].dimension == 2 else 0
+    rows = []
+    for c in larger[0].constraints:
+        big, small = _end_of_compression(larger, c, a), _end_of_compression(smaller, c, a)
+        rows.append(Row(f"{c}: |sigma_{a + 1}{a + 1}| at the end of compression, larger / smaller RVE",
+                        "larger RVE stiffer (5.3.3)", f"{_fmt(big)} / {_fmt(small)}",
+                        bool(np.mean(big) > np.mean(small))))
+    return rows
+
+
+def stiffer_in_compression_smaller(larger, smaller):
+    rows = []
+    for c in larger[0].constraints:
+        big, small = _end_of_compression(larger, c), _end_of_compression(smaller, c)
+        rows.append(Row(f"{c}: |sigma_11| at the end of compression, larger / smaller RVE",
+                        "smaller RVE stiffer (5.4.1, Fig. 53a)", f"{_fmt(big)} / {_fmt(small)}",
+                        bool(np.mean(small) > np.mean(big))))
+    return rows
+
+
+def _gap(results):
+    i, j = results[0].shear_axes()
+    out = []
+    for r in results:
+        s = {c: abs(r.groups[c]["sigma"][-1, i, j]) for c in "DPS"}
+        out.append((s["D"] - s["S"]) / s["P"])
+    return out
+
+
+def narrower_gap_larger(larger, smaller):
+    big, small = _gap(larger), _gap(smaller)
+    return [Row("(|sigma_13^D| - |sigma_13^S|) / |sigma_13^P| at the end, larger / smaller RVE",
+                "narrower for the larger RVE (5.4.1)", f"{_fmt(big)} / {_fmt(small)}",
+                bool(np.mean(big) < np.mean(small)))]
+
+
+def coordination_converges(larger, smaller):
+    rows = []
+    for c in larger[0].constraints:
+        k0, k1 = larger[0].n_compression, -1
+        d0 = abs(np.mean([r.groups[c]["coordination"][k0] for r in larger])
+                 - np.mean([r.groups[c]["coordination"][k0] for r in smaller]))
+        d1 = abs(np.mean([r.groups[c]["coordination"][k1] for r in larger])
+                 - np.mean([r.groups[c]["coordination"][k1] for r in smaller]))
+        rows.append(Row(f"{c}: |z_larger - z_smaller| at the start / end of the shear",
+                        "converge in shear (Fig. 55a)", f"{d0:.3g} -> {d1:.3g}", bool(d1 < d0)))
+    return rows
+
+
+COMPARE = {f.__name__: f for f in (stiffer_in_compression_larger, stiffer_in_compression_smaller,
+                                    narrower_gap_larger, coordination_converges)}
+
+
+def rows_of(example, results):
+    """Every row of ``example``'s table from its ``results`` (one :class:`Result` per seed)."""
+    out = []
+    for name in example.relations:
+        out += _named(RELATIONS[name](results), name)
+    return out
+
+
+def compare(relation, larger, smaller):
+    """The rows of a relation between two examples (:data:`rvelab.thesis.examples.COMPARISONS`)."""
+    return _named(COMPARE[relation](larger, smaller), relation)
+
+
+def _named(rows, name):
+    for row in rows:
+        row.relation = name
+    return rows

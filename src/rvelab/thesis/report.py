@@ -1,0 +1,144 @@
+"""``rvelab thesis report``: doc/thesis.md and its figures from the examples' result files.
+
+Per example: the run (seeds, wall time per constraint), one table
+(quantity | thesis | rvelab | holds | note, :mod:`rvelab.thesis.relations`) and
+one figure with the thesis's panels in its axes and signs, D/P/S overlaid as
+lines (no markers: the paths have up to 1 100 load steps), the legend above the
+panels, and below each panel the same curves each divided by its own largest
+value, so a constraint whose stress is 20 times another's does not flatten it;
+then the coordination number and the relaxation steps per load step
+(Figs. 37, 49, 55a) and, under S, the volume density (Fig. 55b).
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+from rvelab.thesis.examples import COMPARISONS, EXAMPLES
+from rvelab.thesis.relations import Result, compare, rows_of
+from rvelab.thesis.runs import result_files, status
+
+COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
+AXIS = {"compression": "-ΔF̄11", "shear": "F̄_ij (shear)"}
+
+
+def _label(p, r):
+    sign = "-" if p.sign < 0 else ""
+    i, j = r.shear_axes()
+    x = "-ΔF̄11" if p.x == "compression" else f"F̄{i + 1}{j + 1}"
+    return f"Fig. {p.figure}: {sign}σ̄{p.i + 1}{p.j + 1} against {x}", x
+
+
+def figure(example, results, png):
+    """The example's figure from its first result (seed) file; returns ``png``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r = results[0]
+    panels = list(example.panels)
+    extra = 3 if "S" in r.groups else 2
+    ncol = len(panels) + extra
+    fig, ax = plt.subplots(2, ncol, figsize=(3.3 * ncol, 5.6), squeeze=False)
+    for n, p in enumerate(panels):
+        title, xlabel = _label(p, r)
+        top, low = ax[0, n], ax[1, n]
+        for c, g in r.groups.items():
+            k = r.phase(p.x)
+            x, y = r.x(c, p.x)[k], p.sign * g["sigma"][k, p.i, p.j]
+            top.plot(x, y, color=COLORS[c], lw=1.2, label=c)
+            scale = np.abs(y).max() or 1.0
+            low.plot(x, y / scale, color=COLORS[c], lw=1.0)
+        top.set_title(title, fontsize=8)
+        low.set_xlabel(xlabel)
+        low.set_ylabel("each curve / its largest |value|", fontsize=7)
+    n = len(panels)
+    for c, g in r.groups.items():
+        steps = np.arange(len(g["F"]))
+        ax[0, n].plot(steps, g["coordination"], color=COLORS[c], lw=1.0)
+        ax[1, n].plot(steps, g["relax_steps"], color=COLORS[c], lw=1.0)
+        ax[0, n + 1].semilogy(steps[1:], np.maximum(g["unbalanced_force"][1:], 1e-16) if "unbalanced_force" in g
+                              else np.ones(len(steps) - 1), color=COLORS[c], lw=1.0)
+    ax[0, n].set_title("coordination number (Fig. 55a)", fontsize=8)
+    ax[1, n].set_title("relaxation steps per load step (Figs. 37a, 49a)", fontsize=8)
+    ax[1, n].set_xlabel("load step")
+    ax[0, n + 1].set_title("unbalanced-force ratio at the step's end", fontsize=8)
+    ax[1, n + 1].axis("off")
+    if "S" in r.groups:
+        v = r.groups["S"]["volume"]
+        solid = r.summary.get("packing_fraction", 1.0) * r.summary.get("volume", v[0])
+        ax[0, n + 2].plot(np.arange(len(v)), solid / v, color=COLORS["S"], lw=1.2)
+        ax[0, n + 2].set_title("S: volume density (Fig. 55b)", fontsize=8)
+        ax[0, n + 2].axvline(r.n_compression, color="0.6", lw=0.8, ls=":")
+        ax[1, n + 2].axis("off")
+    handles = [plt.Line2D([], [], color=COLORS[c], label=c) for c in r.groups]
+    fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False)
+    fig.suptitle(f"{example.section} {example.name}: {example.title}", y=0.995, fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.94))
+    Path(png).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+    return png
+
+
+def _table(rows):
+    out = ["| quantity | thesis | rvelab | holds | note |", "|---|---|---|---|---|"]
+    for row in rows:
+        holds = {True: "yes", False: "**no**", None: ""}[row.holds]
+        out.append(f"| {row.quantity} | {row.thesis} | {row.rvelab} | {holds} | {row.note} |")
+    return out
+
+
+def _wall(results):
+    """Wall time per constraint, mean over the seeds, in minutes."""
+    cs = results[0].constraints
+    return ", ".join(f"{c} {np.mean([r.groups[c]['wall_time'].sum() for r in results]) / 60:.1f} min" for c in cs)
+
+
+def load(example, results_dir, quick=False):
+    return [Result(f) for f in result_files(example, results_dir, quick)]
+
+
+def tables(results_dir, quick=False, examples=EXAMPLES):
+    """{example name: rows} and the comparison rows, from the result files there are."""
+    found = {e.name: load(e, results_dir, quick) for e in examples}
+    out = {name: rows_of(e, found[name]) for e, name in ((e, e.name) for e in examples) if found[name]}
+    compared = []
+    for larger, smaller, relation in COMPARISONS:
+        a, b = found.get(larger), found.get(smaller)
+        if a and b and all(r.constraints == a[0].constraints for r in a + b):  # runs not yet complete wait
+            compared += compare(relation, found[larger], found[smaller])
+    return out, compared, found
+
+
+def write_report(results_dir, doc, figures, quick=False, intro=""):
+    """Write ``doc`` (Markdown) and one figure per example with results into ``figures``."""
+    doc, figures = Path(doc), Path(figures)
+    rows, compared, found = tables(results_dir, quick)
+    lines = [intro.rstrip(), ""] if intro else []
+    for e in EXAMPLES:
+        results = found[e.name]
+        lines += [f"## {e.section} `{e.name}`: {e.title} ({e.figures})", ""]
+        if not results:
+            lines += ["Not run yet (`rvelab thesis run " + e.name + "`).", ""]
+            continue
+        seeds = [r.scene["scene"]["seed"] for r in results]
+        lines += [f"Scene `rvelab/scenes/thesis/{e.name}{'-quick' if quick else ''}.toml`; seeds {seeds}; "
+                  f"wall time per constraint {_wall(results)}; status: {status(e, results_dir, quick)}.", ""]
+        lines += _table(rows[e.name]) + [""]
+        png = figure(e, results, figures / f"thesis-{e.name}{'-quick' if quick else ''}.png")
+        rel = Path(png).resolve().relative_to(doc.parent.resolve()) if figures.is_relative_to(doc.parent) else png
+        lines += [f"![{e.name}]({rel})", ""]
+    if compared:
+        lines += ["## Between examples", ""] + _table(compared) + [""]
+    doc.parent.mkdir(parents=True, exist_ok=True)
+    doc.write_text("\n".join(lines))
+    return doc, rows, compared
+
+
+def failed_checks(rows, compared, checks):
+    """(example, row) of the rows made by the relations in ``checks`` that do not hold."""
+    bad = [(name, row) for name, table in rows.items() for row in table]
+    bad += [("between examples", row) for row in compared]
+    return [(name, row) for name, row in bad if row.holds is False and row.relation in checks]

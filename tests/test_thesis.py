@@ -1,0 +1,72 @@
+"""``rvelab thesis``: every example's quick variant runs and shows the relations its size can show."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rvelab.thesis.examples import EXAMPLES
+from rvelab.thesis.runs import scene_path
+
+RVELAB = [sys.executable, "-m", "rvelab"]
+
+
+@pytest.fixture(scope="module")
+def quick_results(tmp_path_factory):
+    out = tmp_path_factory.mktemp("thesis")
+    run = subprocess.run(RVELAB + ["thesis", "run", "all", "--quick", "--quiet", "--results", str(out)],
+                         capture_output=True, text=True, timeout=1200)
+    return out, run
+
+
+def test_all_quick_variants_run_and_keep_the_thesis_relations(quick_results):
+    """Bound order D >= P >= S at the end of compression and at the largest shear, every load step
+    at rest (E_kin / E_kin,max <= tol), the sawtooth's negative residual shear stress."""
+    out, run = quick_results
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    quick = [e for e in EXAMPLES if e.quick]
+    assert sorted(p.name for p in out.glob("*.h5")) == sorted(f"{e.name}-quick.h5" for e in quick)
+    for e in quick:
+        assert re.search(rf"^ok   {re.escape(e.name)}: E_kin / E_kin,max", run.stdout, re.M), e.name
+        if e.relations and "bound_order" in e.relations:
+            assert len(re.findall(rf"^ok   {re.escape(e.name)}: bound order", run.stdout, re.M)) == 3, e.name
+    assert len(re.findall(r"^ok   ellipses-256-sawtooth: [DPS]: sigma_12 back at F_12 = 0: -", run.stdout, re.M)) == 3
+
+
+def test_list_shows_every_example_and_its_status(quick_results):
+    out, _ = quick_results
+    run = subprocess.run(RVELAB + ["thesis", "list", "--results", str(out)], capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 0, run.stderr
+    for e in EXAMPLES:
+        assert re.search(rf"^{re.escape(e.name)} +{re.escape(e.section)} ", run.stdout, re.M), e.name
+
+
+def test_report_writes_one_table_and_figure_per_example(quick_results, tmp_path):
+    out, _ = quick_results
+    doc, figures = tmp_path / "thesis.md", tmp_path / "figures"
+    run = subprocess.run(RVELAB + ["thesis", "report", "--quick", "--results", str(out), "--doc", str(doc),
+                                   "--figures", str(figures)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr
+    text = doc.read_text()
+    for e in EXAMPLES:
+        if e.quick:
+            assert f"`{e.name}`" in text and (figures / f"thesis-{e.name}-quick.png").stat().st_size > 10_000
+    assert text.count("| quantity | thesis | rvelab | holds | note |") == sum(e.quick for e in EXAMPLES) + 1
+
+
+def test_a_seed_variant_is_the_scene_with_another_seed_and_name(tmp_path):
+    e = EXAMPLES[-1]
+    path = scene_path(e, tmp_path, seed=7)
+    own = Path(str(e.scene_file())).read_text().splitlines()
+    variant = path.read_text().splitlines()
+    changed = [(a, b) for a, b in zip(own, variant) if a != b]
+    assert len(own) == len(variant) and len(changed) == 2
+    assert changed[0][1] == f'name = "{e.name}-seed7"' and changed[1][1] == "seed = 7"
+
+
+def test_unknown_example_is_refused_with_the_allowed_names():
+    run = subprocess.run(RVELAB + ["thesis", "run", "spheres-9"], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and "unknown example 'spheres-9'; allowed: ellipses-256" in run.stderr
