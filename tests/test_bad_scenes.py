@@ -104,6 +104,8 @@ CASES = [
     ("builder-kind", G3, [('builder = "granular"', 'builder = "fcc_cube"')], {},
      r"\[build\] builder 'fcc_cube' does not build the RVE of a granular scene"),
     ("setup-unknown", CS, [('builder = "fcc_cube"', 'setup = "fcc-1"')], {}, r"\[build\] setup must be one of"),
+    ("setup-crystal-particles", CS, [('builder = "fcc_cube"', 'setup = "fcc-4631"\nparticles = 10')], {},
+     r"\[build\] particles resizes a granular setup; 'fcc-4631' is a crystal setup"),
     ("data-missing", LJ, [('data = "rve.data"', 'data = "nope.data"')], {},
      r"\[build\] data file .*nope\.data not found"),
     # contacts and units

@@ -5,6 +5,7 @@ import pytest
 
 from rvelab.build import granular_rve, granular_setup, max_overlap, periodic_packing
 from rvelab.builders.granular import OVERLAP_TOL, particle_volumes
+from rvelab.builders.thesis import GRANULAR
 from rvelab.errors import SetupError
 from rvelab.frame import Frame
 from rve_checks import check_frame_identities, check_links_are_translates, run_under_frame_fix
@@ -155,6 +156,18 @@ def test_thesis_like_513_spheres():
     assert 0.49 <= s["packing_fraction"] <= 0.53
     assert s["thesis"] == {"atoms": 513, "frame": 312, "links": 200, "packing_fraction": 0.50}
     check_frame_identities(rve)
+
+
+def test_a_setup_at_another_size_keeps_its_grains_density_and_circle_share():
+    """[build] particles: the setup's grain sizes and density, |V| and the circle scaled with the count."""
+    small = granular_setup("ellipses-161-circle", particles=128).summary()
+    full = GRANULAR["ellipses-161-circle"]
+    assert small["n_periodic"] == 128
+    assert np.isclose(small["packing_fraction"], full["packing"]["packing_fraction"], atol=1e-9)
+    lo, hi = small["aspect_ratio"]  # the heap's shapes
+    assert 1.2 - 1e-9 <= lo and hi <= 3.1 + 1e-9
+    # the circle holds about half the full circle's area (128 of 256 grains in the cell)
+    assert small["volume"] == pytest.approx(0.5 * full["thesis"]["volume"], rel=0.1)
 
 
 @pytest.mark.slow

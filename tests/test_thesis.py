@@ -42,6 +42,11 @@ def test_list_shows_every_example_and_its_status(quick_results):
     assert run.returncode == 0, run.stderr
     for e in EXAMPLES:
         assert re.search(rf"^{re.escape(e.name)} +{re.escape(e.section)} ", run.stdout, re.M), e.name
+    run = subprocess.run(RVELAB + ["thesis", "list", "--quick", "--results", str(out)], capture_output=True,
+                         text=True, timeout=120)
+    for e in EXAMPLES:  # every load step of every constraint is in its file
+        if e.quick:
+            assert re.search(rf"^{re.escape(e.name)} .* {re.escape(e.name)}-quick: done$", run.stdout, re.M), e.name
 
 
 def test_report_writes_one_table_and_figure_per_example(quick_results, tmp_path):

@@ -18,7 +18,9 @@ def cmd_list(args):
     for e in EXAMPLES:
         minutes = f"{e.minutes:.0f} min" if e.minutes else "-"
         quick = "" if e.quick else " (no quick variant)"
-        print(f"{e.name:24}{e.section:9}{e.figures:28}{minutes:>12}  {status(e, args.results)}{quick}")
+        if args.quick and not e.quick:
+            continue
+        print(f"{e.name:24}{e.section:9}{e.figures:28}{minutes:>12}  {status(e, args.results, args.quick)}{quick}")
     return 0
 
 
@@ -56,6 +58,7 @@ def add_parser(sub):
     kinds = t.add_subparsers(dest="action", required=True)
     ls = kinds.add_parser("list", help="every example with its section, figures, run time and status")
     ls.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the result files")
+    ls.add_argument("--quick", action="store_true", help="the quick variants' status")
     ls.set_defaults(func=cmd_list)
     r = kinds.add_parser("run", help="run (or resume) an example or all; --quick: the CI variants, checked")
     r.add_argument("example", help="an example of 'rvelab thesis list' or all")

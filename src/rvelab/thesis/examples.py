@@ -6,7 +6,8 @@ of a thesis figure, in the thesis's axes and signs. ``relations`` name the
 checks of :mod:`rvelab.thesis.relations` that apply; :data:`COMPARISONS` are
 the thesis's statements about two examples (the larger circular RVE is
 stiffer, ...). ``minutes``: the full run's wall time on this project's 2-core
-machines (all constraints, one seed), measured as doc/thesis.md says.
+machines (all constraints, seed 1, one process, with other jobs sharing the
+cores: an upper bound), as ``rvelab thesis list`` shows it.
 """
 
 from dataclasses import dataclass
@@ -55,26 +56,26 @@ def _panels(prefix, panels):
 
 EXAMPLES = (
     Example("ellipses-256", "5.3.1", "rectangular periodic RVE of 256 ellipses, path 5.7", "Figs. 34-38",
-            PANELS_2D, RVE_2D + ("roses",), minutes=None),
+            PANELS_2D, RVE_2D, minutes=10.6),
     Example("discs-256", "5.3.1", "its disc variant (Fig. 34's caption says discs)", "Figs. 34-38",
-            PANELS_2D, RVE_2D, quick=False, variant_of="ellipses-256"),
+            PANELS_2D, RVE_2D, quick=False, variant_of="ellipses-256", minutes=2.0),
     Example("ellipses-256-sawtooth", "5.3.2", "the 256-ellipse RVE under cyclic shear", "Fig. 40",
             (Panel("40a", 0, 1, 1.0, "shear"), Panel("40b", 1, 1, 1.0, "shear")),
-            ("bound_order", "at_rest", "residual_shear")),
+            ("bound_order", "at_rest", "residual_shear"), minutes=2.8),
     Example("ellipses-305-circle", "5.3.3", "circular RVE of 305 ellipses, D and S", "Figs. 41-43",
             (Panel("42a", 1, 1, -1.0, "compression"), Panel("42b", 0, 1, 1.0, "shear"),
-             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D),
+             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D, minutes=2.1),
     Example("ellipses-161-circle", "5.3.3", "circular RVE of 161 ellipses, D and S", "Figs. 42-43",
             (Panel("42a", 1, 1, -1.0, "compression"), Panel("42b", 0, 1, 1.0, "shear"),
-             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D),
+             Panel("43a", 0, 0, -1.0, "shear"), Panel("43b", 1, 1, -1.0, "shear")), RVE_2D, minutes=1.0),
     Example("ellipses-187-wavy", "5.3.4", "periodic RVE of 187 grains with wavy sides", "Figs. 44-47",
             (Panel("45a", 0, 0, -1.0, "compression"), Panel("45b", 0, 1, 1.0, "shear"),
-             Panel("46a", 0, 0, -1.0, "shear"), Panel("46b", 1, 1, -1.0, "shear")), RVE_2D),
+             Panel("46a", 0, 0, -1.0, "shear"), Panel("46b", 1, 1, -1.0, "shear")), RVE_2D, minutes=1.9),
     Example("discs-187-wavy", "5.3.4", "its disc variant (Fig. 44's caption says circular granules)",
             "Figs. 44-47", (Panel("45a", 0, 0, -1.0, "compression"), Panel("45b", 0, 1, 1.0, "shear")),
-            RVE_2D, quick=False, variant_of="ellipses-187-wavy"),
+            RVE_2D, quick=False, variant_of="ellipses-187-wavy", minutes=1.7),
     Example("spheres-513", "5.4.1", "cubic periodic RVE of 513 spheres, path 5.9", "Figs. 48b, 49, 52-55",
-            _panels("54", PANELS_3D), RVE_2D + ("jamming",)),
+            _panels("54", PANELS_3D), RVE_2D + ("jamming",), minutes=4.4),
     Example("spheres-4076", "5.4.1", "cubic periodic RVE of 4076 spheres, path 5.9", "Figs. 48a, 50, 51, 53, 55",
             _panels("51", PANELS_3D), RVE_2D + ("jamming",)),
 )

@@ -39,9 +39,7 @@ class Result:
             self.dimension = int(h5.attrs.get("dimension", 3))
             self.groups = {c: {k: h5[c][k][:] for k in h5[c] if k not in ("relaxation", "configuration")}
                            for c in "DPS" if c in h5}
-        summary = self.path.with_suffix(".work") / "summary.json"
-        if not summary.exists():
-            summary = Path(str(self.path) + ".work") / "summary.json"
+        summary = self.path.with_suffix(".work") / "summary.json"  # written by the run beside its restarts
         self.summary = json.loads(summary.read_text()) if summary.exists() else {}
 
     @property
@@ -66,6 +64,18 @@ class Result:
             return 1.0 - f[:, 0, 0]
         i, j = self.shear_axes()
         return f[:, i, j]
+
+    def volume_density(self, c):
+        """rho~ = |v_f| / |v| of constraint ``c`` at every load step (the grains are rigid: |v_f| is fixed),
+        from the RVE's own solid fraction (a circular RVE's, not its packing cell's)."""
+        v = self.groups[c]["volume"]
+        s = self.summary
+        phi = s.get("packing_fraction_rve", s.get("packing_fraction", 1.0))
+        return phi * s.get("volume", v[0]) / v
+
+    def at(self, c, key, k):
+        """Dataset ``key`` of constraint ``c`` at load step ``k``."""
+        return self.groups[c][key][k]
 
     def phase(self, kind):
         k = self.n_compression
@@ -154,14 +164,8 @@ def dilatancy(results):
     """Under S the volume density falls once the shear starts (the thesis's 'void ratio decreases' is a misprint)."""
     if "S" not in results[0].groups:
         return []
-    start, end = [], []
-    for r in results:
-        v = r.groups["S"]["volume"]
-        phi0 = r.summary.get("packing_fraction", 1.0) * r.summary.get("volume", v[0])
-        k = r.n_compression
-        start.append(phi0 / v[k])
-        end.append(phi0 / v[-1])
-    start, end = np.array(start), np.array(end)
+    start = np.array([r.volume_density("S")[r.n_compression] for r in results])
+    end = np.array([r.volume_density("S")[-1] for r in results])
     return [Row("S: volume density at the start / end of the shear", "falls: dilatancy (Fig. 55b; the printed "
                 "'the void ratio decreases' is a misprint: it increases)", f"{_fmt(start, 6)} -> {_fmt(end, 6)}",
                 bool(np.all(end < start)))]
@@ -185,37 +189,30 @@ def residual_shear(results):
 
 
 def coordination(results):
-    rows = []
-    for c in results[0].constraints:
-        k = results[0].n_compression
-        z0 = [r.groups[c]["coordination"][k] for r in results]
-        z1 = [r.groups[c]["coordination"][-1] for r in results]
-        rows.append(Row(f"{c}: coordination number at the start / end of the shear", "Figs. 55a (3D)",
-                        f"{_fmt(z0, 3)} -> {_fmt(z1, 3)}", None))
-    return rows
+    k = results[0].n_compression
+    return [Row(f"{c}: coordination number at the start / end of the shear", "Figs. 55a (3D)",
+                f"{_fmt([r.at(c, 'coordination', k) for r in results], 3)} -> "
+                f"{_fmt([r.at(c, 'coordination', -1) for r in results], 3)}", None)
+            for c in results[0].constraints]
 
 
 def jamming(results):
-    """Is the RVE jammed when the shear starts: coordination, stress and frame particles without contacts."""
+    """Is the RVE jammed when the shear starts: its stress and the frame particles without contacts (the
+    coordination is in :func:`coordination`)."""
+    k = results[0].n_compression
     rows = []
     for c in results[0].constraints:
-        k = results[0].n_compression
-        z = [r.groups[c]["coordination"][k] for r in results]
-        s = [r.groups[c]["sigma"][k, 0, 0] for r in results]
-        loose = [r.groups[c]["frame_without_contacts"][k] for r in results if "frame_without_contacts" in r.groups[c]]
-        rows.append(Row(f"{c}: at the start of the shear: coordination, sigma_11, frame particles without contact",
+        loose = [r.at(c, "frame_without_contacts", k) for r in results if "frame_without_contacts" in r.groups[c]]
+        rows.append(Row(f"{c}: at the start of the shear: sigma_11, frame particles without contact",
                         "not stated (rho~ 0.50-0.52 is below random loose packing)",
-                        f"z = {_fmt(z, 3)}, sigma_11 = {_fmt(s, 3)}, {_fmt(loose, 3) if loose else '-'}",
-                        None, "z >= 4 (frictional isostatic) and sigma != 0 mark a jammed packing"))
+                        f"{_fmt([r.at(c, 'sigma', k)[0, 0] for r in results], 3)}, "
+                        f"{_fmt(loose, 3) if loose else '-'}", None,
+                        "sigma != 0 with coordination near 4 (frictional isostatic) marks a jammed packing"))
     return rows
 
 
-def roses(results):
-    return []  # the rose diagrams are figures (Fig. 38), drawn by the report
-
-
 RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, dilatancy, residual_shear,
-                                      coordination, jamming, roses)}
+                                      coordination, jamming)}
 
 
 # -- relations between two examples ------------------------------------------------------------------

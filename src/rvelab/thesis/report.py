@@ -19,7 +19,6 @@ from rvelab.thesis.relations import Result, compare, rows_of
 from rvelab.thesis.runs import result_files, status
 
 COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
-AXIS = {"compression": "-ΔF̄11", "shear": "F̄_ij (shear)"}
 
 
 def _label(p, r):
@@ -58,17 +57,16 @@ def figure(example, results, png):
         steps = np.arange(len(g["F"]))
         ax[0, n].plot(steps, g["coordination"], color=COLORS[c], lw=1.0)
         ax[1, n].plot(steps, g["relax_steps"], color=COLORS[c], lw=1.0)
-        ax[0, n + 1].semilogy(steps[1:], np.maximum(g["unbalanced_force"][1:], 1e-16) if "unbalanced_force" in g
-                              else np.ones(len(steps) - 1), color=COLORS[c], lw=1.0)
+        if "unbalanced_force" in g:  # recorded since the equilibrium criterion came
+            ax[0, n + 1].semilogy(steps[1:], g["unbalanced_force"][1:], color=COLORS[c], lw=1.0)
     ax[0, n].set_title("coordination number (Fig. 55a)", fontsize=8)
     ax[1, n].set_title("relaxation steps per load step (Figs. 37a, 49a)", fontsize=8)
     ax[1, n].set_xlabel("load step")
     ax[0, n + 1].set_title("unbalanced-force ratio at the step's end", fontsize=8)
     ax[1, n + 1].axis("off")
     if "S" in r.groups:
-        v = r.groups["S"]["volume"]
-        solid = r.summary.get("packing_fraction", 1.0) * r.summary.get("volume", v[0])
-        ax[0, n + 2].plot(np.arange(len(v)), solid / v, color=COLORS["S"], lw=1.2)
+        rho = r.volume_density("S")
+        ax[0, n + 2].plot(np.arange(len(rho)), rho, color=COLORS["S"], lw=1.2)
         ax[0, n + 2].set_title("S: volume density (Fig. 55b)", fontsize=8)
         ax[0, n + 2].axvline(r.n_compression, color="0.6", lw=0.8, ls=":")
         ax[1, n + 2].axis("off")

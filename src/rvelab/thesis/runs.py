@@ -54,7 +54,7 @@ def expected_steps(example, quick=False):
 
 
 def status(example, results, quick=False):
-    """'not run', 'k/N load steps' or 'done' for each result file of ``example``."""
+    """'not run', or for each result file of ``example`` 'done' or 'k/N load steps' (over its constraints)."""
     import h5py
 
     files = result_files(example, results, quick)
@@ -66,9 +66,10 @@ def status(example, results, quick=False):
         if n is None:
             out.append(f"{f.name}: exists")
             continue
-        with h5py.File(f, "r") as h5:
-            done = min((len(h5[c]["F"]) if c in h5 else 0) for c in runs)
-        out.append(f"{f.stem}: {'done' if done >= n else f'{done}/{n} load steps'}")
+        with h5py.File(f, "r") as h5:  # the constraints run one after the other
+            done = sum(min(len(h5[c]["F"]), n) if c in h5 else 0 for c in runs)
+        total = n * len(runs)
+        out.append(f"{f.stem}: {'done' if done >= total else f'{done}/{total} load steps'}")
     return ", ".join(out)
 
 
