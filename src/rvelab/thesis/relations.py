@@ -65,6 +65,11 @@ class Result:
         i, j = self.shear_axes()
         return f[:, i, j]
 
+    def relaxation(self, c, k):
+        """(relaxation step, E_kin) after each chunk of load step ``k`` under ``c``."""
+        with h5py.File(self.path, "r") as h5:
+            return h5[c]["relaxation"][f"{k:05d}"][:]
+
     def volume_density(self, c):
         """rho~ = |v_f| / |v| of constraint ``c`` at every load step (the grains are rigid: |v_f| is fixed),
         from the RVE's own solid fraction (a circular RVE's, not its packing cell's)."""

@@ -6,8 +6,10 @@ one figure with the thesis's panels in its axes and signs, D/P/S overlaid as
 lines (no markers: the paths have up to 1 100 load steps), the legend above the
 panels, and below each panel the same curves each divided by its own largest
 value, so a constraint whose stress is 20 times another's does not flatten it;
-then the coordination number and the relaxation steps per load step
-(Figs. 37, 49, 55a) and, under S, the volume density (Fig. 55b).
+then the coordination number, the relaxation steps per load step and E_kin
+in time at the turn to shear (Figs. 37, 49, 55a), the unbalanced-force ratio,
+and under S the volume density (Fig. 55b); for 2D examples the roses of
+Fig. 38 (:func:`rvelab.plot_grains.plot_roses`).
 """
 
 from pathlib import Path
@@ -63,7 +65,7 @@ def figure(example, results, png):
     ax[1, n].set_title("relaxation steps per load step (Figs. 37a, 49a)", fontsize=8)
     ax[1, n].set_xlabel("load step")
     ax[0, n + 1].set_title("unbalanced-force ratio at the step's end", fontsize=8)
-    ax[1, n + 1].axis("off")
+    _kinetic_energy_in_time(ax[1, n + 1], r)
     if "S" in r.groups:
         rho = r.volume_density("S")
         ax[0, n + 2].plot(np.arange(len(rho)), rho, color=COLORS["S"], lw=1.2)
@@ -78,6 +80,21 @@ def figure(example, results, png):
     fig.savefig(png, dpi=90)
     plt.close(fig)
     return png
+
+
+def _kinetic_energy_in_time(ax, r, steps=8):
+    """E_kin against simulation time over the load steps at the turn from compression to shear, as Fig. 49b
+    (P, or the first constraint run)."""
+    c = "P" if "P" in r.groups else r.constraints[0]
+    dt, t0 = float(r.scene["scene"]["timestep"]), 0.0
+    for k in range(r.n_compression, min(r.n_compression + steps, len(r.groups[c]["F"]))):
+        h = r.relaxation(c, k)
+        if len(h):
+            ax.semilogy(t0 + h[:, 0] * dt, np.maximum(h[:, 1], 1e-300), color=COLORS[c], lw=0.8)
+            t0 += h[-1, 0] * dt
+    ax.set_title(f"{c}: E_kin in load steps {r.n_compression}-{r.n_compression + steps - 1} (Figs. 37b, 49b)",
+                 fontsize=8)
+    ax.set_xlabel("relaxation time from the end of compression")
 
 
 def _table(rows):
@@ -110,6 +127,14 @@ def tables(results_dir, quick=False, examples=EXAMPLES):
     return out, compared, found
 
 
+def _relative(path, doc):
+    """``path`` as the Markdown file ``doc`` links it."""
+    try:
+        return Path(path).resolve().relative_to(Path(doc).parent.resolve())
+    except ValueError:
+        return Path(path).resolve()
+
+
 def write_report(results_dir, doc, figures, quick=False, intro=""):
     """Write ``doc`` (Markdown) and one figure per example with results into ``figures``."""
     doc, figures = Path(doc), Path(figures)
@@ -126,8 +151,13 @@ def write_report(results_dir, doc, figures, quick=False, intro=""):
                   f"wall time per constraint {_wall(results)}; status: {status(e, results_dir, quick)}.", ""]
         lines += _table(rows[e.name]) + [""]
         png = figure(e, results, figures / f"thesis-{e.name}{'-quick' if quick else ''}.png")
-        rel = Path(png).resolve().relative_to(doc.parent.resolve()) if figures.is_relative_to(doc.parent) else png
-        lines += [f"![{e.name}]({rel})", ""]
+        lines += [f"![{e.name}]({_relative(png, doc)})", ""]
+        if results[0].dimension == 2:  # Fig. 38: roses of the contact normals (and long axes) at its states
+            from rvelab.plot_grains import plot_roses
+
+            roses = plot_roses(results[0].path, figures / f"thesis-{e.name}{'-quick' if quick else ''}-roses.png")
+            if roses:
+                lines += [f"![{e.name} roses]({_relative(roses, doc)})", ""]
     if compared:
         lines += ["## Between examples", ""] + _table(compared) + [""]
     doc.parent.mkdir(parents=True, exist_ok=True)
