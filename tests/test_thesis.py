@@ -7,7 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from rvelab.thesis.examples import EXAMPLES
+from rvelab.errors import SetupError
+from rvelab.scene import load_scene
+from rvelab.thesis.examples import BY_NAME, EXAMPLES
 from rvelab.thesis.runs import scene_path
 
 RVELAB = [sys.executable, "-m", "rvelab"]
@@ -70,6 +72,20 @@ def test_a_seed_variant_is_the_scene_with_another_seed_and_name(tmp_path):
     changed = [(a, b) for a, b in zip(own, variant) if a != b]
     assert len(own) == len(variant) and len(changed) == 2
     assert changed[0][1] == f'name = "{e.name}-seed7"' and changed[1][1] == "seed = 7"
+
+
+def test_the_equilibrium_variant_relaxes_with_cundall_to_the_unbalanced_criterion(tmp_path):
+    e = BY_NAME["spheres-513"]
+    own = Path(str(e.scene_file(quick=True))).read_text()
+    variant = load_scene(scene_path(e, tmp_path, quick=True, equilibrium=True))
+    assert variant.name == "spheres-513-quick-equilibrium"
+    assert variant["relax"]["method"] == "cundall" and variant["relax"]["criterion"] == "unbalanced"
+    original = load_scene(Path(str(e.scene_file(quick=True))))
+    for section in ("build", "contact", "constraints", "load"):  # the same RVE, law and path
+        assert variant[section] == original[section], section
+    assert len(variant.text.splitlines()) == len(own.splitlines()) + 1
+    with pytest.raises(SetupError, match="Cundall's damping, which does not turn elliptical grains"):
+        scene_path(BY_NAME["ellipses-256"], tmp_path, equilibrium=True)
 
 
 def test_unknown_example_is_refused_with_the_allowed_names():

@@ -8,8 +8,10 @@ from rvelab.thesis.report import failed_checks, tables, write_report
 from rvelab.thesis.runs import DEFAULT_RESULTS, run, status
 
 
-def _selected(name, quick):
+def _selected(name, quick, equilibrium=False):
     chosen = list(EXAMPLES) if name == "all" else [example(name)]
+    if equilibrium and name == "all":  # the variant is for the examples Cundall's damping can relax
+        chosen = [e for e in chosen if e.name.startswith("spheres-")]
     return [e for e in chosen if e.quick] if quick else chosen
 
 
@@ -26,11 +28,12 @@ def cmd_list(args):
 
 def cmd_run(args):
     results = Path(args.results)
-    for e in _selected(args.example, args.quick):
+    for e in _selected(args.example, args.quick, args.equilibrium):
         for seed in args.seeds or [None]:
-            out = run(e, results, quick=args.quick, seed=seed, progress=(lambda line: None) if args.quiet else print)
+            out = run(e, results, quick=args.quick, seed=seed, equilibrium=args.equilibrium,
+                      progress=(lambda line: None) if args.quiet else print)
             print(f"{e.name}: {out}")
-    if not args.quick:
+    if not args.quick or args.equilibrium:
         return 0
     rows, compared, _ = tables(results, quick=True, examples=_selected(args.example, True))
     bad = failed_checks(rows, compared, QUICK_CHECKS)
@@ -64,6 +67,9 @@ def add_parser(sub):
     r.add_argument("example", help="an example of 'rvelab thesis list' or all")
     r.add_argument("--quick", action="store_true", help="the quick variants, then check their relations")
     r.add_argument("--seeds", type=int, nargs="+", help="other seeds (default: the scene's own)")
+    r.add_argument("--equilibrium", action="store_true",
+                   help="under the equilibrium criterion (Cundall's damping, unbalanced-force ratio <= 1e-3) "
+                        "instead of the thesis's, to compare with it (sphere examples)")
     r.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the result files")
     r.add_argument("--quiet", action="store_true", help="no progress lines")
     r.set_defaults(func=cmd_run)

@@ -220,6 +220,33 @@ RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, 
                                       coordination, jamming)}
 
 
+def criteria(thesis, equilibrium):
+    """The thesis's criterion (E_kin / E_kin,max <= tol under its damping schedule) against static
+    equilibrium (unbalanced-force ratio <= unbalanced_tol under Cundall's damping), same seed: the stresses,
+    the coordination and the cost."""
+    rows = []
+    i, j = thesis.shear_axes()
+    tol = equilibrium.scene["relax"].get("unbalanced_tol", 1e-3)
+    for c in thesis.constraints:
+        if c not in equilibrium.groups:
+            continue
+        n = min(len(thesis.groups[c]["F"]), len(equilibrium.groups[c]["F"]))
+        k = thesis.n_compression
+        for (a, b), at, label in (((0, 0), k, "end of compression"), ((i, j), n - 1, "last step run")):
+            st, se = thesis.at(c, "sigma", at)[a, b], equilibrium.at(c, "sigma", at)[a, b]
+            rows.append(Row(f"{c}: sigma_{a + 1}{b + 1} at the {label}, thesis's criterion / equilibrium",
+                            "not compared", f"{st:.4g} / {se:.4g}", None,
+                            f"differ by {abs(st - se) / max(abs(st), abs(se), 1e-300) * 100:.3g} % of the larger"))
+        rows.append(Row(f"{c}: coordination at the end of compression, thesis's criterion / equilibrium", "",
+                        f"{thesis.at(c, 'coordination', k):.3g} / {equilibrium.at(c, 'coordination', k):.3g}", None))
+        u = equilibrium.groups[c]["unbalanced_force"][1:n]
+        rows.append(Row(f"{c}: equilibrium run: relaxation steps per load step (mean), largest unbalanced ratio",
+                        f"<= {tol:g}", f"{np.mean(equilibrium.groups[c]['relax_steps'][1:n]):.4g} "
+                        f"(thesis's criterion: {np.mean(thesis.groups[c]['relax_steps'][1:n]):.4g}), "
+                        f"{np.nanmax(u):.2g}", bool(np.nanmax(u) <= tol)))
+    return _named(rows, "criteria")
+
+
 # -- relations between two examples ------------------------------------------------------------------
 def _end_of_compression(results, c, a=0):
     return [abs(r.groups[c]["sigma"][r.n_compression, a, a]) for r in results]

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.thesis.examples import COMPARISONS, EXAMPLES
-from rvelab.thesis.relations import Result, compare, rows_of
-from rvelab.thesis.runs import result_files, status
+from rvelab.thesis.relations import Result, compare, criteria, rows_of
+from rvelab.thesis.runs import equilibrium_file, result_files, status
 
 COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
 
@@ -118,7 +118,11 @@ def load(example, results_dir, quick=False):
 def tables(results_dir, quick=False, examples=EXAMPLES):
     """{example name: rows} and the comparison rows, from the result files there are."""
     found = {e.name: load(e, results_dir, quick) for e in examples}
-    out = {name: rows_of(e, found[name]) for e, name in ((e, e.name) for e in examples) if found[name]}
+    out = {e.name: rows_of(e, found[e.name]) for e in examples if found[e.name]}
+    for e in examples:
+        eq = equilibrium_file(e, results_dir, quick)
+        if eq and found[e.name]:
+            out[e.name] += criteria(found[e.name][0], Result(eq))
     compared = []
     for larger, smaller, relation in COMPARISONS:
         a, b = found.get(larger), found.get(smaller)

@@ -3,31 +3,50 @@
 Results go to one directory (default ``results/thesis``): ``<example>.h5`` for
 the scene's own seed, ``<example>-seed<N>.h5`` for another (its scene, the
 example's with ``seed = N``, written beside it as ``<example>-seed<N>.toml``),
-``-quick`` before the suffix for the quick variants. A run whose file exists is
+``<example>-equilibrium.h5`` under the equilibrium criterion instead of the
+thesis's (:func:`variant_text`), ``-quick`` after the name for the quick variants. A run whose file exists is
 resumed from its last completed load step.
 """
 
 import re
 from pathlib import Path
 
+from rvelab.errors import SetupError
+
 DEFAULT_RESULTS = Path("results") / "thesis"
 
 
-def stem(example, quick=False, seed=None):
-    return example.name + ("-quick" if quick else "") + (f"-seed{seed}" if seed is not None else "")
+def stem(example, quick=False, seed=None, equilibrium=False):
+    return (example.name + ("-quick" if quick else "") + (f"-seed{seed}" if seed is not None else "")
+            + ("-equilibrium" if equilibrium else ""))
 
 
-def scene_path(example, results, quick=False, seed=None):
-    """The scene file of a run: the packaged one, or its seed variant written into ``results``."""
+def variant_text(text, where, seed=None, equilibrium=False):
+    """A scene's text with another seed and/or the equilibrium criterion (Cundall's damping until the
+    unbalanced-force ratio is at most ``unbalanced_tol``), its name marked; every other line kept."""
+    suffix = (f"-seed{int(seed)}" if seed is not None else "") + ("-equilibrium" if equilibrium else "")
+    text, n_name = re.subn(r'(?m)^name = "([^"]+)"', rf'name = "\1{suffix}"', text, count=1)
+    n_seed = n_method = 1
+    if seed is not None:
+        text, n_seed = re.subn(r"(?m)^seed = \d+.*$", f"seed = {int(seed)}", text, count=1)
+    if equilibrium:
+        if re.search(r'(?m)^model = "ellipse"', text):
+            raise SetupError(f"{where}: the equilibrium variant relaxes with Cundall's damping, which does not "
+                             f"turn elliptical grains (fix nve/sphere); it is for the sphere examples")
+        text, n_method = re.subn(r'(?m)^method = "thesis".*$', 'method = "cundall"\ncriterion = "unbalanced"',
+                                 text, count=1)
+    if not (n_name and n_seed and n_method):
+        raise SetupError(f"{where}: no 'name', 'seed' or [relax] 'method = \"thesis\"' line to vary")
+    return text
+
+
+def scene_path(example, results, quick=False, seed=None, equilibrium=False):
+    """The scene file of a run: the packaged one, or its variant written into ``results``."""
     src = Path(str(example.scene_file(quick)))
-    if seed is None:
+    if seed is None and not equilibrium:
         return src
-    text = src.read_text()
-    text, n_seed = re.subn(r"(?m)^seed = \d+.*$", f"seed = {int(seed)}", text, count=1)
-    text, n_name = re.subn(r'(?m)^name = "([^"]+)"', rf'name = "\1-seed{int(seed)}"', text, count=1)
-    if not (n_seed and n_name):
-        raise ValueError(f"{src}: no 'seed = N' or 'name = ...' line in [scene] to vary")
-    out = Path(results) / f"{stem(example, quick, seed)}.toml"
+    text = variant_text(src.read_text(), str(src), seed, equilibrium)
+    out = Path(results) / f"{stem(example, quick, seed, equilibrium)}.toml"
     out.parent.mkdir(parents=True, exist_ok=True)
     if not out.exists() or out.read_text() != text:
         out.write_text(text)
@@ -35,11 +54,18 @@ def scene_path(example, results, quick=False, seed=None):
 
 
 def result_files(example, results, quick=False):
-    """Every result file of ``example`` in ``results`` (its own seed first, then the seed variants)."""
+    """Every result file of ``example`` under the thesis's criterion in ``results`` (its own seed first, then
+    the seed variants); :func:`equilibrium_file` is the one under the equilibrium criterion."""
     results = Path(results)
     own = results / f"{stem(example, quick)}.h5"
-    others = sorted(results.glob(f"{stem(example, quick)}-seed*.h5"))
+    others = sorted(f for f in results.glob(f"{stem(example, quick)}-seed*.h5") if "-equilibrium" not in f.name)
     return ([own] if own.exists() else []) + others
+
+
+def equilibrium_file(example, results, quick=False):
+    """The result file of the equilibrium variant (the scene's own seed), or None."""
+    f = Path(results) / f"{stem(example, quick, equilibrium=True)}.h5"
+    return f if f.exists() else None
 
 
 def expected_steps(example, quick=False):
@@ -73,13 +99,13 @@ def status(example, results, quick=False):
     return ", ".join(out)
 
 
-def run(example, results, quick=False, seed=None, progress=print):
-    """Run (or resume) one example into ``results``; returns the result file."""
+def run(example, results, quick=False, seed=None, progress=print, equilibrium=False):
+    """Run (or resume) one example (or its variant) into ``results``; returns the result file."""
     from rvelab.runners import runner
     from rvelab.scene import load_scene
 
-    scene = load_scene(scene_path(example, results, quick, seed))
-    out = Path(results) / f"{stem(example, quick, seed)}.h5"
+    scene = load_scene(scene_path(example, results, quick, seed, equilibrium))
+    out = Path(results) / f"{stem(example, quick, seed, equilibrium)}.h5"
     out.parent.mkdir(parents=True, exist_ok=True)
     runner(scene.kind)(scene, out, resume=out.exists(), progress=progress)
     return out
