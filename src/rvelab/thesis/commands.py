@@ -1,5 +1,6 @@
 """``rvelab thesis list|run|report``: the thesis's examples of chapter 5 in one command each."""
 
+import sys
 from pathlib import Path
 
 from rvelab.thesis.examples import EXAMPLES, example
@@ -27,12 +28,22 @@ def cmd_list(args):
 
 
 def cmd_run(args):
-    results = Path(args.results)
+    from rvelab.errors import RVEError, SetupError
+
+    results, stopped = Path(args.results), []
     for e in _selected(args.example, args.quick, args.equilibrium):
         for seed in args.seeds or [None]:
-            out = run(e, results, quick=args.quick, seed=seed, equilibrium=args.equilibrium,
-                      progress=(lambda line: None) if args.quiet else print)
+            try:
+                out = run(e, results, quick=args.quick, seed=seed, equilibrium=args.equilibrium,
+                          progress=(lambda line: None) if args.quiet else print)
+            except (SetupError, RVEError) as err:  # its completed steps stay on disk; the others go on
+                stopped.append(f"{e.name}{'' if seed is None else f' seed {seed}'}: {err}")
+                print(f"rvelab thesis: stopped {stopped[-1]}", file=sys.stderr)
+                continue
             print(f"{e.name}: {out}")
+    if stopped:
+        print(f"rvelab thesis: {len(stopped)} run(s) stopped (above); the others ran", file=sys.stderr)
+        return 1
     if not args.quick or args.equilibrium:
         return 0
     rows, compared, _ = tables(results, quick=True, examples=_selected(args.example, True))
