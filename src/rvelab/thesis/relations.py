@@ -43,6 +43,14 @@ class Result:
         self.summary = json.loads(summary.read_text()) if summary.exists() else {}
 
     @property
+    def complete(self):
+        """Every constraint the scene runs has every load step of its path (F = 1 included)."""
+        from rvelab.loadpath import count_steps
+
+        n = count_steps(self.scene["load"]) + 1
+        return all(c in self.groups and len(self.groups[c]["F"]) >= n for c in self.scene["constraints"]["run"])
+
+    @property
     def constraints(self):
         return list(self.groups)
 

@@ -99,9 +99,12 @@ def _kinetic_energy_in_time(ax, r, steps=8):
 
 def _table(rows):
     out = ["| quantity | thesis | rvelab | holds | note |", "|---|---|---|---|---|"]
+    def cell(text):  # a | inside a cell (|sigma_11|) would end it
+        return str(text).replace("|", "\\|")
+
     for row in rows:
         holds = {True: "yes", False: "**no**", None: ""}[row.holds]
-        out.append(f"| {row.quantity} | {row.thesis} | {row.rvelab} | {holds} | {row.note} |")
+        out.append(f"| {cell(row.quantity)} | {cell(row.thesis)} | {cell(row.rvelab)} | {holds} | {cell(row.note)} |")
     return out
 
 
@@ -112,7 +115,8 @@ def _wall(results):
 
 
 def load(example, results_dir, quick=False):
-    return [Result(f) for f in result_files(example, results_dir, quick)]
+    """The complete runs of ``example`` (the tables and figures use those; the status names the others)."""
+    return [r for r in (Result(f) for f in result_files(example, results_dir, quick)) if r.complete]
 
 
 def tables(results_dir, quick=False, examples=EXAMPLES):
@@ -144,11 +148,12 @@ def write_report(results_dir, doc, figures, quick=False, intro=""):
     doc, figures = Path(doc), Path(figures)
     rows, compared, found = tables(results_dir, quick)
     lines = [intro.rstrip(), ""] if intro else []
-    for e in EXAMPLES:
+    for e in (e for e in EXAMPLES if e.quick or not quick):
         results = found[e.name]
         lines += [f"## {e.section} `{e.name}`: {e.title} ({e.figures})", ""]
         if not results:
-            lines += ["Not run yet (`rvelab thesis run " + e.name + "`).", ""]
+            lines += [f"No complete run yet (`rvelab thesis run {e.name}`); status: "
+                      f"{status(e, results_dir, quick)}.", ""]
             continue
         seeds = [r.scene["scene"]["seed"] for r in results]
         lines += [f"Scene `rvelab/scenes/thesis/{e.name}{'-quick' if quick else ''}.toml`; seeds {seeds}; "
