@@ -77,7 +77,7 @@ EXAMPLES = (
     Example("spheres-513", "5.4.1", "cubic periodic RVE of 513 spheres, path 5.9", "Figs. 48b, 49, 52-55",
             _panels("54", PANELS_3D), RVE_2D + ("jamming",), minutes=4.4),
     Example("spheres-4076", "5.4.1", "cubic periodic RVE of 4076 spheres, path 5.9", "Figs. 48a, 50, 51, 53, 55",
-            _panels("51", PANELS_3D), RVE_2D + ("jamming",)),
+            _panels("51", PANELS_3D), RVE_2D + ("jamming",), minutes=41.0),
 )
 
 #: (larger, smaller, relation): the thesis's statements about two examples (:mod:`rvelab.thesis.relations`)
