@@ -119,8 +119,10 @@ def load(example, results_dir, quick=False):
     return [r for r in (Result(f) for f in result_files(example, results_dir, quick)) if r.complete]
 
 
-def tables(results_dir, quick=False, examples=EXAMPLES):
-    """{example name: rows} and the comparison rows, from the result files there are."""
+def tables(results_dir, quick=False, examples=None):
+    """{example name: rows} and the comparison rows, from the result files there are (of ``examples``,
+    default all of :data:`rvelab.thesis.examples.EXAMPLES`)."""
+    examples = EXAMPLES if examples is None else examples
     found = {e.name: load(e, results_dir, quick) for e in examples}
     out = {e.name: rows_of(e, found[e.name]) for e in examples if found[e.name]}
     for e in examples:
