@@ -128,6 +128,13 @@ def granular_restart_commands(restart_file):
 def potential_commands(potential, scene_path="<scene>"):
     """``pair_style``/``pair_coeff`` lines for a ``[potential]`` section."""
     style = potential["style"]
+    if style == "eam/alloy" and potential.get("analytic"):
+        from rvelab.potentials.tables import analytic_table
+
+        path, form = analytic_table(potential["analytic"], potential.get("parameters", ""),
+                                    potential.get("cutoff"), where=f"scene {scene_path}: [potential]")
+        elements = " ".join(potential.get("elements") or [form.symbol])
+        return ["pair_style eam/alloy", f"pair_coeff * * {path} {elements}"]
     if style == "eam/alloy":
         from rvelab.engine import potentials_dir
 

@@ -72,6 +72,8 @@ SCHEMA = {
     "potential": {
         "style": (str, REQUIRED),  # eam/alloy | morse | lj/cut
         "file": (str, ""),
+        "analytic": (str, ""),  # eam/alloy written by rvelab.potentials: sutton-chen | huang-eam
+        "parameters": (str, ""),  # analytic: a Table 3 metal (sutton-chen) or Al-2d/Al-3d (huang-eam)
         "elements": (list, []),
         "coeffs": (list, []),  # morse: D0 alpha r0; lj/cut: epsilon sigma
         "cutoff": ((int, float), 0.0),
@@ -201,6 +203,8 @@ RULES = {
     "potential": {
         "style": choice("eam/alloy", "morse", "lj/cut"),
         "file": filename(),
+        "analytic": choice("sutton-chen", "huang-eam"),
+        "parameters": Rule(lambda v: bool(v), "a parameter set of the analytic form (e.g. \"Cu\", \"Al-2d\")"),
         "elements": strings(1),
         "coeffs": numbers((2, 3), gt=0),
         "cutoff": number(gt=0),
@@ -442,8 +446,28 @@ def _check_values(s, path):
         p = s["potential"]
         if p["style"] not in ("eam/alloy", "morse", "lj/cut"):
             _fail(path, f"[potential] style must be eam/alloy, morse or lj/cut, got {p['style']!r}")
-        if p["style"] == "eam/alloy" and not p["file"]:
-            _fail(path, "[potential] eam/alloy needs 'file' (e.g. Cu_mishin1.eam.alloy) and 'elements'")
+        if p["style"] == "eam/alloy" and not (p["file"] or p["analytic"]):
+            _fail(path, "[potential] eam/alloy needs 'file' (e.g. Cu_mishin1.eam.alloy) and 'elements', "
+                        "or 'analytic' (sutton-chen, huang-eam) and 'parameters'")
+        if p["analytic"] and (p["style"] != "eam/alloy" or p["file"]):
+            _fail(path, f"[potential] analytic = {p['analytic']!r} writes an eam/alloy table itself: it takes "
+                        f"style = \"eam/alloy\" and no 'file' (got style {p['style']!r}, file {p['file']!r})")
+        if p["analytic"]:
+            from rvelab.potentials.forms import FORMS
+
+            if p["analytic"] not in FORMS:
+                _fail(path, f"[potential] analytic must be {' or '.join(FORMS)}, got {p['analytic']!r}")
+            sets = FORMS[p["analytic"]]
+            if p["parameters"] not in sets:
+                _fail(path, f"[potential] parameters = {p['parameters']!r}: {p['analytic']} has parameters for "
+                            f"{', '.join(sets)}")
+            form = sets[p["parameters"]]
+            if p["cutoff"] and not p["cutoff"] > form.nearest_neighbour:
+                _fail(path, f"[potential] cutoff = {p['cutoff']} Å must exceed the nearest-neighbour distance "
+                            f"{form.nearest_neighbour:.4f} Å of {p['analytic']} {p['parameters']}")
+        if p["file"] and p["cutoff"]:
+            _fail(path, f"[potential] cutoff = {p['cutoff']}: an eam/alloy file carries its own cutoff (the "
+                        f"fifth line of {p['file']}); a cutoff of your own takes an analytic table")
     if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "table"):
         _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth or table, "
                     f"got {s['load']['path']!r}")
@@ -574,7 +598,7 @@ def _check_combinations(s, raw, path):
                     "ellipse data file)"))
     if "potential" in s:
         p = s["potential"]
-        if p["style"] == "eam/alloy" and not p["elements"]:
+        if p["style"] == "eam/alloy" and not p["elements"] and not p["analytic"]:
             fail("[potential] eam/alloy needs 'elements' (e.g. [\"Cu\"])")
         if p["style"] in ("morse", "lj/cut"):
             need = {"morse": "3 numbers D0 alpha r0", "lj/cut": "2 numbers epsilon sigma"}[p["style"]]
