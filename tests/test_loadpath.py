@@ -88,3 +88,27 @@ def test_increments_beyond_the_stretch_limit_name_the_step_and_the_keys():
     path = np.concatenate([np.eye(3)[None], build_path(ld, 3)])
     with pytest.raises(SetupError, match=r"load step 3 \(the increment from step 2\).*raise shear_steps"):
         check_increments(path, ld)
+
+
+def test_proportional_ramps_every_component_together():
+    """Thesis 10.1.1: F13 to 0.25 with F_ii = 1 - 0.10 in 50 steps, all at once."""
+    final = [0.9, 0, 0.25, 0, 0.9, 0, 0, 0, 0.9]
+    p = build_path(load(path="proportional", final=final, steps=50), 3)
+    assert p.shape == (50, 3, 3)
+    np.testing.assert_allclose(p[-1], np.reshape(final, (3, 3)), atol=1e-15)
+    np.testing.assert_allclose(p[9], np.eye(3) + 0.2 * (np.reshape(final, (3, 3)) - np.eye(3)), atol=1e-15)
+    inc = np.diff(p, axis=0)
+    np.testing.assert_allclose(inc, np.broadcast_to(inc[0], inc.shape), atol=1e-15)  # equal increments
+    from rvelab.loadpath import count_steps
+
+    assert count_steps(load(path="proportional", final=final, steps=50)) == 50
+
+
+def test_proportional_errors_name_the_keys():
+    with pytest.raises(SetupError, match=r"proportional: in 2D final's F13, F23, F31, F32 must be 0"):
+        build_path(load(path="proportional", final=[1.1, 0, 0.1, 0, 1, 0, 0, 0, 1], steps=5), 2)
+    with pytest.raises(SetupError, match=r"proportional: det F must stay > 0 along the path, got -0\.2 at "
+                                         r"load step 3"):
+        build_path(load(path="proportional", final=[-1, 0, 0, 0, 1, 0, 0, 0, 1], steps=5), 3)
+    with pytest.raises(SetupError, match=r"final must be 9 finite numbers"):
+        build_path(load(path="proportional", final=[1, 0, 0], steps=5), 3)

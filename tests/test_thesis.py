@@ -24,17 +24,21 @@ def quick_results(tmp_path_factory):
 
 
 def test_all_quick_variants_run_and_keep_the_thesis_relations(quick_results):
-    """Bound order D >= P >= S at the end of compression and at the largest shear, every load step
-    at rest (E_kin / E_kin,max <= tol), the sawtooth's negative residual shear stress."""
+    """Bound order D >= P >= S at the end of compression and at the largest shear, every granular load
+    step at rest (E_kin / E_kin,max <= tol), the sawtooth's negative residual shear stress; the MD metals
+    of 10.1.1 ordered as the thesis says (Al, Pb softer than Ag, Au, Cu in sigma_13)."""
     out, run = quick_results
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     quick = [e for e in EXAMPLES if e.quick]
     assert sorted(p.name for p in out.glob("*.h5")) == sorted(f"{e.name}-quick.h5" for e in quick)
     for e in quick:
-        assert re.search(rf"^ok   {re.escape(e.name)}: E_kin / E_kin,max", run.stdout, re.M), e.name
+        if not e.section.startswith("10."):  # MD samples at temperature: no E_kin criterion
+            assert re.search(rf"^ok   {re.escape(e.name)}: E_kin / E_kin,max", run.stdout, re.M), e.name
         if e.relations and "bound_order" in e.relations:
             assert len(re.findall(rf"^ok   {re.escape(e.name)}: bound order", run.stdout, re.M)) == 3, e.name
     assert len(re.findall(r"^ok   ellipses-256-sawtooth: [DPS]: sigma_12 back at F_12 = 0: -", run.stdout, re.M)) == 3
+    assert len(re.findall(r"^ok   between examples: [DPS]: (sigma_13 at the end|d sigma_13 / dF).*Al [\d.e+]+, "
+                          r"Pb [\d.e+]+, Ag", run.stdout, re.M)) == 6
 
 
 def test_list_shows_every_example_and_its_status(quick_results):

@@ -11,6 +11,9 @@ an (n, 3, 3) array. In 2D only the in-plane block changes.
   simple shear F_13 to ``shear``;
 * ``sawtooth`` (thesis 5.3.2): compression as in ``compression_shear``, then
   ``cycles`` shear cycles 0 -> ``amplitude`` -> 0, ``steps_per_ramp`` steps each way;
+* ``proportional`` (thesis 10.1.1, 10.2.4): F = 1 + (k / ``steps``) (``final`` - 1),
+  k = 1 .. ``steps``, every component ramped together (``final``: 9 numbers,
+  row-major);
 * ``table``: F from a text file, 9 numbers per line (row-major), ``#`` comments.
 
 :func:`count_steps` counts a path's load steps without building it (so a
@@ -37,6 +40,8 @@ def count_steps(load, scene_path="<scene>", resolve=Path):
         return len(read_table(resolve(load["table"]), scene_path)[0])
     if kind == "sawtooth":
         return load["compression_steps"] + load["cycles"] * 2 * load["steps_per_ramp"]
+    if kind == "proportional":
+        return load["steps"]
     return load["compression_steps"] + load["shear_steps"]
 
 
@@ -53,6 +58,8 @@ def _build_path(load, dimension, scene_path, resolve):
     kind = load["path"]
     if kind == "table":
         return _table(resolve(load["table"]), dimension, scene_path)
+    if kind == "proportional":
+        return _proportional(load, dimension, scene_path)
     nc = load["compression_steps"]
     if nc < 1:
         raise SetupError(f"scene {scene_path}: [load] {kind} needs compression_steps >= 1, got {nc}")
@@ -89,6 +96,25 @@ def _build_path(load, dimension, scene_path, resolve):
         f[i, j] = g
         shear.append(f)
     return np.array(comp + shear)
+
+
+def _proportional(load, dimension, scene_path):
+    """F_k = 1 + (k / steps) (final - 1): every component of ``final`` ramped together."""
+    where = f"scene {scene_path}: [load] proportional"
+    final = np.asarray(load["final"], dtype=float)
+    if final.shape != (9,) or not np.all(np.isfinite(final)):
+        raise SetupError(f"{where}: final must be 9 finite numbers F11 F12 ... F33, got {load['final']}")
+    if load["steps"] < 1:
+        raise SetupError(f"{where}: needs steps >= 1, got {load['steps']}")
+    final = final.reshape(3, 3)
+    if dimension == 2 and (np.any(final[2, :2] != 0) or np.any(final[:2, 2] != 0) or final[2, 2] != 1):
+        raise SetupError(f"{where}: in 2D final's F13, F23, F31, F32 must be 0 and F33 = 1, got {load['final']}")
+    path = np.array([np.eye(3) + t * (final - np.eye(3)) for t in _ramp(load["steps"])])
+    dets = np.linalg.det(path)
+    if not np.all(dets > 0):
+        k = int(np.flatnonzero(~(dets > 0))[0])
+        raise SetupError(f"{where}: det F must stay > 0 along the path, got {dets[k]:.6g} at load step {k + 1}")
+    return path
 
 
 def _shear_axes(component, dimension, scene_path):
@@ -199,6 +225,8 @@ def _step_keys(load, k):
     kind = load["path"]
     if kind == "table":
         return f"it is row {k} of [load] table {load['table']}; add rows in between"
+    if kind == "proportional":
+        return f"a step of [load] final = {load['final']} in steps = {load['steps']}; raise steps"
     nc = load["compression_steps"]
     if k <= nc:
         return (f"a compression step ([load] compression = {load['compression']:g} in "

@@ -87,7 +87,7 @@ SCHEMA = {
         "inertia": (bool, False),
     },
     "load": {
-        "path": (str, REQUIRED),  # compression_shear | triaxial_shear | sawtooth | table
+        "path": (str, REQUIRED),  # compression_shear | triaxial_shear | sawtooth | proportional | table
         "compression": ((int, float), 0.0),
         "compression_steps": (int, 0),
         "shear": ((int, float), 0.0),
@@ -97,6 +97,8 @@ SCHEMA = {
         "cycles": (int, 0),
         "steps_per_ramp": (int, 0),
         "table": (str, ""),
+        "final": (list, []),  # proportional: F at the end, 9 numbers row-major
+        "steps": (int, 0),  # proportional
     },
     "relax": {
         "method": (str, "thesis"),  # thesis | cundall
@@ -219,7 +221,7 @@ RULES = {
         "inertia": Rule(lambda v: True, "true or false"),
     },
     "load": {
-        "path": choice("compression_shear", "triaxial_shear", "sawtooth", "table"),
+        "path": choice("compression_shear", "triaxial_shear", "sawtooth", "proportional", "table"),
         "compression": number(ge=0, lt=1, why="F11 goes to 1 - compression"),
         "compression_steps": count(1),
         "shear": number(),
@@ -231,6 +233,8 @@ RULES = {
         "cycles": count(1),
         "steps_per_ramp": count(1),
         "table": filename(),
+        "final": numbers((9,), allowed="9 numbers F11 F12 ... F33 (row-major)", why="F at the end of the path"),
+        "steps": count(1),
     },
     "relax": {
         "method": choice("thesis", "cundall"),
@@ -468,8 +472,8 @@ def _check_values(s, path):
         if p["file"] and p["cutoff"]:
             _fail(path, f"[potential] cutoff = {p['cutoff']}: an eam/alloy file carries its own cutoff (the "
                         f"fifth line of {p['file']}); a cutoff of your own takes an analytic table")
-    if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "table"):
-        _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth or table, "
+    if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "proportional", "table"):
+        _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth, proportional or table, "
                     f"got {s['load']['path']!r}")
 
 
@@ -611,7 +615,8 @@ def _check_combinations(s, raw, path):
         ld = s["load"]
         need = {"compression_shear": ("compression_steps", "shear_steps"),
                 "triaxial_shear": ("compression_steps", "shear_steps"),
-                "sawtooth": ("compression_steps", "cycles", "steps_per_ramp"), "table": ("table",)}[ld["path"]]
+                "sawtooth": ("compression_steps", "cycles", "steps_per_ramp"), "table": ("table",),
+                "proportional": ("final", "steps")}[ld["path"]]
         for key in need:
             if not given("load", key):
                 fail(f"[load] path {ld['path']} needs '{key}'")

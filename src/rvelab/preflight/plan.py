@@ -175,6 +175,10 @@ def _describe_path(load, path, dim):
     last = path[-1]
     if kind == "table":
         return f"table {load['table']}: {plural(len(path) - 1, 'row')}"
+    if kind == "proportional":
+        changed = [f"F{a + 1}{b + 1} = {last[a, b]:.4g}" for a in range(3) for b in range(3)
+                   if last[a, b] != (a == b)]
+        return f"proportional: {plural(load['steps'], 'step')} to {', '.join(changed) or 'F = 1'}, all at once"
     if kind == "triaxial_shear":
         i, j = (0, 2) if dim == 3 else (0, 1)
     else:

@@ -1,4 +1,4 @@
-"""``rvelab thesis list|run|report``: the thesis's examples of chapter 5 in one command each."""
+"""``rvelab thesis list|run|report``: the thesis's examples of chapters 5 and 10 in one command each."""
 
 import sys
 from pathlib import Path
@@ -68,7 +68,7 @@ def cmd_report(args):
 
 
 def add_parser(sub):
-    t = sub.add_parser("thesis", help="the thesis's examples of chapter 5: list, run, report")
+    t = sub.add_parser("thesis", help="the thesis's examples of chapters 5 and 10: list, run, report")
     kinds = t.add_subparsers(dest="action", required=True)
     ls = kinds.add_parser("list", help="every example with its section, figures, run time and status")
     ls.add_argument("--results", default=str(DEFAULT_RESULTS), help="directory of the result files")

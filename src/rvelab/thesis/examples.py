@@ -1,4 +1,4 @@
-"""The thesis's examples of chapter 5: scene, quick variant, figures and the relations the report checks.
+"""The thesis's examples of chapters 5 and 10: scene, quick variant, figures and the relations the report checks.
 
 Each :class:`Example` names a scene of ``rvelab/scenes/thesis/`` with the
 thesis's data and its ``-quick`` variant for CI. :class:`Panel` is one diagram
@@ -78,6 +78,23 @@ EXAMPLES = (
             _panels("54", PANELS_3D), RVE_2D + ("jamming",), minutes=4.4),
     Example("spheres-4076", "5.4.1", "cubic periodic RVE of 4076 spheres, path 5.9", "Figs. 48a, 50, 51, 53, 55",
             _panels("51", PANELS_3D), RVE_2D + ("jamming",), minutes=41.0),
+)
+
+METALS = ("Al", "Au", "Pb", "Ag", "Cu")  # Table 3
+PANELS_81 = (Panel("81a", 0, 2, 1.0, "shear"), Panel("81b", 1, 1, 1.0, "shear"))
+EXAMPLES += tuple(
+    Example(f"sc-4631-{m}{variant}", "10.1.1", f"fcc {m} cube of 4631 atoms (Sutton-Chen, Table 3), 300 K, F13 to 0.25 "
+            + ("with F_ii = 1 - 0.10 as printed" if not variant else "with F_ii = 1 - 0.01 (the printed 0.10 read as "
+                                                                  "a misprint)"),
+            "Figs. 80-81", PANELS_81, ("bound_order", "elastic_limit"), quick=not variant,
+            variant_of=f"sc-4631-{m}" if variant else None)
+    for variant in ("", "-slight") for m in METALS)
+
+#: (softer, stiffer, relation): the thesis's statements about two groups of examples
+GROUPS = (
+    (("sc-4631-Al", "sc-4631-Pb"), ("sc-4631-Ag", "sc-4631-Au", "sc-4631-Cu"), "softer_in_shear"),
+    (("sc-4631-Al-slight", "sc-4631-Pb-slight"), ("sc-4631-Ag-slight", "sc-4631-Au-slight", "sc-4631-Cu-slight"),
+     "softer_in_shear"),
 )
 
 #: (larger, smaller, relation): the thesis's statements about two examples (:mod:`rvelab.thesis.relations`)

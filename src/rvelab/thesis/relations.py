@@ -16,7 +16,7 @@ import h5py
 import numpy as np
 
 #: relations the quick variants can show (``rvelab thesis run --quick`` fails if one does not hold)
-QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear")
+QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear")
 
 
 @dataclass
@@ -37,6 +37,7 @@ class Result:
         with h5py.File(self.path, "r") as h5:
             self.scene = tomllib.loads(h5.attrs["scene"])
             self.dimension = int(h5.attrs.get("dimension", 3))
+            self.kind = str(h5.attrs.get("kind", "granular"))
             self.groups = {c: {k: h5[c][k][:] for k in h5[c] if k not in ("relaxation", "configuration")}
                            for c in "DPS" if c in h5}
         summary = self.path.with_suffix(".work") / "summary.json"  # written by the run beside its restarts
@@ -60,8 +61,13 @@ class Result:
         return int(self.scene["load"].get("compression_steps", 0))
 
     def shear_axes(self):
-        if self.scene["load"]["path"] == "triaxial_shear":
+        load = self.scene["load"]
+        if load["path"] == "triaxial_shear":
             return (0, 2) if self.dimension == 3 else (0, 1)
+        if load["path"] == "proportional":  # the driven off-diagonal component of the final F
+            final = np.reshape(load["final"], (3, 3))
+            off = [(a, b) for a in range(3) for b in range(3) if a != b and final[a, b] != 0]
+            return off[0] if off else (0, 1)
         i, j = self.scene["load"].get("shear_component", [1, 2])
         return i - 1, j - 1
 
@@ -224,8 +230,37 @@ def jamming(results):
     return rows
 
 
+def _flattening(x, y, ratio=0.5):
+    """The first x past the first fifth of the path where the secant slope over one step falls below
+    ``ratio`` times the mean slope of the first half (None if it does not)."""
+    slope = np.diff(y) / np.diff(x)
+    half = max(len(slope) // 2, 1)
+    initial = np.mean(slope[:half])
+    low = [k for k in range(len(slope) // 5, len(slope)) if abs(slope[k]) < ratio * abs(initial)]
+    return float(x[low[0] + 1]) if low else None
+
+
+def elastic_limit(results):
+    """Where sigma_13 against F13 flattens (10.1.1: Cu at F13 ~ 0.23, the other metals stay elastic)."""
+    rows = []
+    i, j = results[0].shear_axes()
+    metal = results[0].scene.get("potential", {}).get("parameters", "")
+    for c in results[0].constraints:
+        ends = [_flattening(r.x(c, "shear"), r.groups[c]["sigma"][:, i, j]) for r in results]
+        text = ", ".join("none up to the end" if e is None else f"F{i + 1}{j + 1} = {e:.3g}" for e in ends)
+        if metal == "Cu":
+            holds = all(e is not None and 0.18 <= e <= 0.25 for e in ends)
+            thesis = "flattens near F13 = 0.23: the end of the elastic range (Fig. 81a)"
+        else:
+            holds = None
+            thesis = "elastic to F13 = 0.25 (Fig. 81a)"
+        rows.append(Row(f"{c}: sigma_{i + 1}{j + 1} flattens (step slope < 1/2 of the first half's)", thesis,
+                        text, holds))
+    return rows
+
+
 RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, dilatancy, residual_shear,
-                                      coordination, jamming)}
+                                      coordination, jamming, elastic_limit)}
 
 
 def criteria(thesis, equilibrium):
@@ -314,12 +349,44 @@ COMPARE = {f.__name__: f for f in (stiffer_in_compression_larger, stiffer_in_com
                                     narrower_gap_larger, coordination_converges)}
 
 
+# -- relations between two groups of examples ---------------------------------------------------------
+def softer_in_shear(softer, stiffer):
+    """10.1.1: Al and Pb the softest, Ag, Au and Cu stiffer in sigma_13 (``softer``, ``stiffer``: {example
+    name: its results}); compared at the end of the path and as the mean slope over its first fifth."""
+    rows = []
+    first = next(iter(softer.values()))[0]
+    i, j = first.shear_axes()
+
+    def measures(results, c):
+        r = results[0]
+        x, y = r.x(c, "shear"), r.groups[c]["sigma"][:, i, j]
+        k = max(len(x) // 5, 1)
+        return y[-1], (y[k] - y[0]) / (x[k] - x[0])
+
+    for c in first.constraints:
+        for n, label in ((0, f"sigma_{i + 1}{j + 1} at the end"), (1, f"d sigma_{i + 1}{j + 1} / dF over the first fifth")):
+            soft = {name.split("-")[2]: measures(res, c)[n] for name, res in softer.items()}
+            stiff = {name.split("-")[2]: measures(res, c)[n] for name, res in stiffer.items()}
+            text = ", ".join(f"{m} {v:.4g}" for m, v in {**soft, **stiff}.items())
+            rows.append(Row(f"{c}: {label} (bar)", "Al, Pb softest; Ag, Au, Cu stiffer (10.1.1)", text,
+                            bool(max(map(abs, soft.values())) < min(map(abs, stiff.values())))))
+    return rows
+
+
+GROUP_COMPARE = {f.__name__: f for f in (softer_in_shear,)}
+
+
 def rows_of(example, results):
     """Every row of ``example``'s table from its ``results`` (one :class:`Result` per seed)."""
     out = []
     for name in example.relations:
         out += _named(RELATIONS[name](results), name)
     return out
+
+
+def compare_groups(relation, first, second):
+    """The rows of a relation between two groups of examples (:data:`rvelab.thesis.examples.GROUPS`)."""
+    return _named(GROUP_COMPARE[relation](first, second), relation)
 
 
 def compare(relation, larger, smaller):

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rvelab.thesis.examples import COMPARISONS, EXAMPLES
-from rvelab.thesis.relations import Result, compare, criteria, rows_of
+from rvelab.thesis.examples import COMPARISONS, EXAMPLES, GROUPS
+from rvelab.thesis.relations import Result, compare, compare_groups, criteria, rows_of
 from rvelab.thesis.runs import equilibrium_file, result_files, status
 
 COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
@@ -38,6 +38,10 @@ def figure(example, results, png):
     import matplotlib.pyplot as plt
 
     r = results[0]
+    if r.kind == "atomistic":
+        from rvelab.thesis.md_figures import md_figure
+
+        return md_figure(example, results, png)
     panels = list(example.panels)
     extra = 3 if "S" in r.groups else 2
     ncol = len(panels) + extra
@@ -130,6 +134,10 @@ def tables(results_dir, quick=False, examples=None):
         if eq and found[e.name]:
             out[e.name] += criteria(found[e.name][0], Result(eq))
     compared = []
+    for first, second, relation in GROUPS:
+        a, b = ({n: found.get(n) for n in names} for names in (first, second))
+        if all(a.values()) and all(b.values()):
+            compared += compare_groups(relation, a, b)
     for larger, smaller, relation in COMPARISONS:
         a, b = found.get(larger), found.get(smaller)
         if a and b and all(r.constraints == a[0].constraints for r in a + b):  # runs not yet complete wait

@@ -74,8 +74,6 @@ def expected_steps(example, quick=False):
     from rvelab.scene import load_scene
 
     scene = load_scene(Path(str(example.scene_file(quick))))
-    if scene.kind != "granular":
-        return None, []
     return count_steps(scene["load"]) + 1, list(scene["constraints"]["run"])
 
 
@@ -89,9 +87,6 @@ def status(example, results, quick=False):
         return "not run"
     out = []
     for f in files:
-        if n is None:
-            out.append(f"{f.name}: exists")
-            continue
         with h5py.File(f, "r") as h5:  # the constraints run one after the other
             done = sum(min(len(h5[c]["F"]), n) if c in h5 else 0 for c in runs)
         total = n * len(runs)
