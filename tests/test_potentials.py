@@ -172,3 +172,17 @@ def test_bad_input_is_named():
         analytic_form("tersoff", "Si")
     with pytest.raises(SetupError, match=r"cutoff 2\.0 Å must exceed the nearest-neighbour distance 2\.5527"):
         write_setfl(SUTTON_CHEN["Cu"], "unused.eam.alloy", cutoff=2.0)
+
+
+def test_scenes_use_the_opt_variant_which_gives_the_same_sums(tmp_path):
+    """Scenes run eam/alloy/opt (faster): energy, forces and virial equal plain eam/alloy's to round-off."""
+    from rvelab.models import EAM_PAIR_STYLE, potential_commands
+
+    lines = potential_commands({"style": "eam/alloy", "analytic": "sutton-chen", "parameters": "Ag"})
+    assert lines[0] == EAM_PAIR_STYLE == "pair_style eam/alloy/opt"
+    form = SUTTON_CHEN["Ag"]
+    x, cell = fcc_positions(form.a, 4, F_STRAIN, 0.08, seed=7)
+    opt = evaluate(x, cell, True, form.mass, "\n".join(lines))
+    plain = evaluate(x, cell, True, form.mass, "pair_style eam/alloy\n" + lines[1])
+    assert abs(opt.energy - plain.energy) <= 1e-13 * abs(plain.energy)
+    assert relative(opt.forces, plain.forces) <= 1e-13 and relative(opt.virial, plain.virial) <= 1e-13

@@ -40,6 +40,9 @@ from pathlib import Path
 from rvelab.errors import SetupError
 
 GRANULAR_PAIR_STYLE = "pair_style granular"
+#: the OPT variant of eam/alloy: the same sums (energy, forces and virial equal to round-off, 1e-15
+#: relative), 1.24x faster per atom step on the Sutton-Chen Cu table (doc/potentials.md)
+EAM_PAIR_STYLE = "pair_style eam/alloy/opt"
 ELLIPSE_PAIR_STYLE = "pair_style rve/ellipse"
 
 
@@ -134,7 +137,7 @@ def potential_commands(potential, scene_path="<scene>"):
         path, form = analytic_table(potential["analytic"], potential.get("parameters", ""),
                                     potential.get("cutoff"), where=f"scene {scene_path}: [potential]")
         elements = " ".join(potential.get("elements") or [form.symbol])
-        return ["pair_style eam/alloy", f"pair_coeff * * {path} {elements}"]
+        return [EAM_PAIR_STYLE, f"pair_coeff * * {path} {elements}"]
     if style == "eam/alloy":
         from rvelab.engine import potentials_dir
 
@@ -147,7 +150,7 @@ def potential_commands(potential, scene_path="<scene>"):
         elements = " ".join(potential["elements"])
         if not elements:
             raise SetupError(f"scene {scene_path}: [potential] eam/alloy needs 'elements'")
-        return ["pair_style eam/alloy", f"pair_coeff * * {path} {elements}"]
+        return [EAM_PAIR_STYLE, f"pair_coeff * * {path} {elements}"]
     coeffs = [float(c) for c in potential["coeffs"]]
     need = {"morse": 3, "lj/cut": 2}[style]
     if len(coeffs) != need or not potential["cutoff"] > 0:
