@@ -1,8 +1,9 @@
 """Optional dependencies: import one, or say in one line which extra installs it.
 
 rvelab's core install (``pip install rvelab``) runs scenes, writes HDF5 results
-and plots them. ASE (validation, ASE structures in and out), scikit-fem (FE²)
-and mpi4py (FE² on several MPI ranks) are extras; ``rvelab[all]`` has them all.
+and plots them. ASE (validation, ASE structures in and out), scikit-fem (FE²),
+mpi4py (FE² on several MPI ranks) and MDAnalysis (structure analysis of atomistic
+dumps) are extras; ``rvelab[all]`` has them all.
 """
 
 from importlib import import_module
@@ -13,6 +14,7 @@ from rvelab.errors import SetupError
 EXTRAS = {
     "ase": "ase",
     "fe2": "scikit-fem, mpi4py",
+    "md": "MDAnalysis",
     "all": "every extra",
 }
 

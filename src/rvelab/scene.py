@@ -52,6 +52,7 @@ SCHEMA = {
         "density": ((int, float), 1.0),
         "cells": (int, 0),
         "lattice_constant": ((int, float), 0.0),
+        "void_radius": ((int, float), 0.0),  # fcc_cube: atoms within it of the centre removed (10.2.3)
         "mass": ((int, float), 1.0),
         "data": (str, ""),  # an existing RVE instead: data + frame file (relative to the scene)
         "frame": (str, ""),
@@ -185,6 +186,7 @@ RULES = {
         "density": number(gt=0),
         "cells": count(1, "unit cells per edge"),
         "lattice_constant": number(gt=0),
+        "void_radius": number(ge=0, why="atoms within it of the cube's centre are removed"),
         "mass": number(gt=0),
         "data": filename(),
         "frame": filename(),

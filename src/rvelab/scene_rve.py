@@ -44,7 +44,7 @@ def build_rve(scene):
                                              dimension=b["dimension"], seed=seed)
         return build.granular_rve(packing, shape=b["shape"], density=b["density"])
     if b["builder"] == "fcc_cube":
-        return build.fcc_cube(b["cells"], b["lattice_constant"], mass=b["mass"])
+        return build.fcc_cube(b["cells"], b["lattice_constant"], mass=b["mass"], void_radius=b["void_radius"] or None)
     raise SetupError(f"scene {scene.path}: [build] builder must be granular or fcc_cube, got {b['builder']!r}")
 
 
@@ -121,10 +121,36 @@ def scene_rve(scene, c, data, frame, work, done=0):
         cols = "id type radius x y z vx vy vz" if granular else "id type x y z vx vy vz"
         if ellipses:  # shape and orientation for OVITO (aspherical particles) and MDAnalysis
             cols += " d2_ellipse[1] d2_ellipse[2] quatw quati quatj quatk"
+        if not granular:
+            tail += atomistic_dump_computes(scene, rve.dimension, every)
+            cols += " " + " ".join(ATOMISTIC_DUMP_COLUMNS)
         tail += [f"dump rvelab_dump all custom {every} {work / f'{c}.lammpstrj'} {cols}",
                  "dump_modify rvelab_dump append yes"]
     rve.command(tail)
     return rve
+
+
+#: per-atom columns an atomistic dump adds (rvelab.structure reads them): the site energy U_i, the
+#: centrosymmetry parameter, and the site energy and position averaged over the sampling window
+ATOMISTIC_DUMP_COLUMNS = ("c_rvelab_pe", "c_rvelab_cs", "f_rvelab_avg[1]", "f_rvelab_avg[2]", "f_rvelab_avg[3]",
+                          "f_rvelab_avg[4]")
+
+
+def atomistic_dump_computes(scene, dimension, every):
+    """Computes of an atomistic dump: site energies (``pe/atom``: the EAM's pair half plus embedding),
+    the centrosymmetry (Kelchner et al.; 12 neighbours in fcc, 6 in the 2D triangular lattice) and, with
+    ``fix ave/atom``, their average over the last ``average_steps`` (MD, sampled every ``sample_every``)
+    before each dump, the thesis's averaging window when ``dump_every`` is a load step's length."""
+    lines = ["compute rvelab_pe all pe/atom",
+             f"compute rvelab_cs all centro/atom {'fcc' if dimension == 3 else 6}"]
+    if scene.has("md"):
+        md = scene["md"]
+        n_every = md["sample_every"] if every % md["sample_every"] == 0 else 1
+        repeat = max(1, min(md["average_steps"], every) // n_every)
+    else:
+        n_every, repeat = 1, 1
+    lines.append(f"fix rvelab_avg all ave/atom {n_every} {repeat} {every} x y z c_rvelab_pe")
+    return lines
 
 
 def _check_penalty(rve, scene, c):

@@ -196,6 +196,13 @@ def crystal_setup(name, **overrides):
         raise SetupError(f"crystal_setup: unknown setup {name!r}; allowed: {', '.join(CRYSTAL)}")
     setup = CRYSTAL[name]
     kw = dict(setup["args"])
+    scale = overrides["a"] / kw["a"] if "a" in overrides else 1.0
+    for key in ("vacancies", "interstitials"):  # the defects sit at the same lattice sites for another a
+        if key in kw:
+            kw[key] = [tuple(scale * np.asarray(p)) for p in kw[key]]
+    for key in ("void", "void_radius"):
+        if key in kw:
+            kw[key] = tuple(scale * np.asarray(kw[key])) if key == "void" else scale * kw[key]
     kw.update(overrides)
     build = {"fcc_cube": fcc_cube, "triangular_lattice": triangular_lattice}[setup["builder"]]
     return _with_thesis(build(**kw), name, setup)

@@ -26,6 +26,10 @@ def md_figure(example, results, png):
     ncol = len(panels) + 1
     fig, ax = plt.subplots(2, ncol, figsize=(3.4 * ncol, 5.6), squeeze=False)
     i, j = r.shear_axes()
+    import h5py
+
+    with h5py.File(r.path, "r") as h5:
+        unit = str(h5.attrs.get("stress_unit", ""))
     for n, p in enumerate(panels):
         top, low = ax[0, n], ax[1, n]
         for c, g in r.groups.items():
@@ -36,9 +40,9 @@ def md_figure(example, results, png):
                 top.fill_between(x, y - e, y + e, color=COLORS[c], alpha=0.25, lw=0)
             low.plot(x, y / (np.abs(y).max() or 1.0), color=COLORS[c], lw=1.0)
         sign = "-" if p.sign < 0 else ""
-        top.set_title(f"Fig. {p.figure}: {sign}σ̄{p.i + 1}{p.j + 1} against F̄{i + 1}{j + 1} "
-                      f"({r.scene.get('scene', {}).get('stress_unit', 'bar')})", fontsize=8)
-        low.set_xlabel(f"F̄{i + 1}{j + 1}")
+        xlabel = f"ΔF̄{p.x[2:]}" if p.x.startswith("dF") else f"F̄{i + 1}{j + 1}"
+        top.set_title(f"Fig. {p.figure}: {sign}σ̄{p.i + 1}{p.j + 1} against {xlabel} ({unit})", fontsize=8)
+        low.set_xlabel(xlabel)
         low.set_ylabel("each curve / its largest |value|", fontsize=7)
     for c, g in r.groups.items():
         steps = np.arange(len(g["F"]))

@@ -9,24 +9,16 @@ CI asserts on the quick variants). Values over several seeds are shown as
 
 import json
 import tomllib
-from dataclasses import dataclass
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from rvelab.thesis.rows import Row
+from rvelab.thesis.structure_relations import STRUCTURE_RELATIONS
+
 #: relations the quick variants can show (``rvelab thesis run --quick`` fails if one does not hold)
-QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear")
-
-
-@dataclass
-class Row:
-    quantity: str
-    thesis: str
-    rvelab: str
-    holds: bool | None = None
-    note: str = ""
-    relation: str = ""  # the relation (function) that made the row
+QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear", "fracture_softening")
 
 
 class Result:
@@ -72,10 +64,14 @@ class Result:
         return i - 1, j - 1
 
     def x(self, c, kind):
-        """The abscissa of a panel: -Delta F_11 (compression) or the driven F_ij (shear)."""
+        """The abscissa of a panel: -Delta F_11 (compression), the driven F_ij (shear) or Delta F_ab
+        (``"dFab"``, e.g. ``"dF11"``)."""
         f = self.groups[c]["F"]
         if kind == "compression":
             return 1.0 - f[:, 0, 0]
+        if kind.startswith("dF"):
+            a, b = int(kind[2]) - 1, int(kind[3]) - 1
+            return f[:, a, b] - float(a == b)
         i, j = self.shear_axes()
         return f[:, i, j]
 
@@ -155,6 +151,14 @@ def bound_order(results):
                         f"holds at {_fmt(np.array(fractions) * 100, 3)} % of the load steps", all(ends),
                         "checked at the end of compression and at the largest shear"))
     return rows
+
+
+def bound_order_driven(results):
+    """D >= P >= S on the driven shear stress only: reported where the thesis states no bounds (the MD
+    lattices of 10.2; a triangular patch's P links only part of its zig-zag sides, doc/builders.md)."""
+    rows = bound_order(results)
+    i, j = results[0].shear_axes()
+    return [r for r in rows if r.quantity.endswith(f"|sigma_{i + 1}{j + 1}|")] or rows
 
 
 def at_rest(results):
@@ -259,8 +263,58 @@ def elastic_limit(results):
     return rows
 
 
+def _peak(r, c, a, b, kind):
+    """(x at the largest sigma_ab, sigma_ab there, sigma_ab at the end, its error bar there) of one run."""
+    y = r.groups[c]["sigma"][:, a, b]
+    err = r.groups[c]["sigma_err"][:, a, b] if "sigma_err" in r.groups[c] else np.zeros_like(y)
+    k = int(np.argmax(y))
+    return float(r.x(c, kind)[k]), float(y[k]), float(y[-1]), float(max(err[k], err[-1]))
+
+
+def fracture_softening(results):
+    """10.2.4: sigma_11 kinks and drops once the cracks open (near Delta F11 = 0.11), then softens."""
+    rows = []
+    for c in results[0].constraints:
+        peaks = [_peak(r, c, 0, 0, "dF11") for r in results]
+        text = ", ".join(f"peak {y:.4g} at ΔF11 = {x:.3g}, end {e:.4g}" for x, y, e, _ in peaks)
+        rows.append(Row(f"{c}: sigma_11 peak and drop", "kink and drop near ΔF11 = 0.11, softening after (Fig. 93a)",
+                        text, all(e < y - 3 * err and k < 0.25 for k, y, e, err in peaks),
+                        "holds: a peak inside the path and a drop beyond 3 error bars"))
+    return rows
+
+
+def void_yield(results):
+    """10.2.3: where sigma_13 peaks (partial dislocations from the void at F13 = 0.15-0.17, Fig. 88)."""
+    rows = []
+    for c in results[0].constraints:
+        peaks = [_peak(r, c, 0, 2, "shear") for r in results]
+        text = ", ".join(f"largest {y:.4g} at F13 = {x:.3g}, end {e:.4g}" for x, y, e, _ in peaks)
+        rows.append(Row(f"{c}: sigma_13 largest and at the end", "dislocations start at F13 = 0.15-0.17 (Figs. 88-89)",
+                        text, None))
+    return rows
+
+
+def steepens_after(results, at=0.15):
+    """10.2.1: sigma_12 steepens once the defect has left through the surface (F12 ~ 0.15)."""
+    rows = []
+    i, j = results[0].shear_axes()
+    for c in results[0].constraints:
+        ratios = []
+        for r in results:
+            x, y = r.x(c, "shear"), r.groups[c]["sigma"][:, i, j]
+            k = int(np.searchsorted(x, at))
+            before, after = (y[k] - y[0]) / (x[k] - x[0]), (y[-1] - y[k]) / (x[-1] - x[k])
+            ratios.append(after / before)
+        rows.append(Row(f"{c}: slope of sigma_{i + 1}{j + 1} after / before F{i + 1}{j + 1} = {at}",
+                        "> 1: steeper once the defect has reached the surface (Fig. 84)", _fmt(ratios, 3),
+                        bool(np.all(np.array(ratios) > 1))))
+    return rows
+
+
 RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, dilatancy, residual_shear,
-                                      coordination, jamming, elastic_limit)}
+                                      coordination, jamming, elastic_limit, fracture_softening, void_yield,
+                                      steepens_after, bound_order_driven)} | STRUCTURE_RELATIONS
+
 
 
 def criteria(thesis, equilibrium):

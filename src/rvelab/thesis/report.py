@@ -145,6 +145,10 @@ def tables(results_dir, quick=False, examples=None):
     return out, compared, found
 
 
+def _has_dump(result):
+    return any(result.path.with_suffix(".work").glob("*.lammpstrj"))
+
+
 def _relative(path, doc):
     """``path`` as the Markdown file ``doc`` links it."""
     try:
@@ -171,7 +175,13 @@ def write_report(results_dir, doc, figures, quick=False, intro=""):
         lines += _table(rows[e.name]) + [""]
         png = figure(e, results, figures / f"thesis-{e.name}{'-quick' if quick else ''}.png")
         lines += [f"![{e.name}]({_relative(png, doc)})", ""]
-        if results[0].dimension == 2:  # Fig. 38: roses of the contact normals (and long axes) at its states
+        if e.states and _has_dump(results[0]):  # MD: site energies, centrosymmetry, fluctuations
+            from rvelab.thesis.structure_figures import structure_figure
+
+            c = "S" if "S" in results[0].groups else results[0].constraints[0]
+            png = structure_figure(e, results[0], c, figures / f"thesis-{e.name}{'-quick' if quick else ''}-structure.png")
+            lines += [f"![{e.name} structure]({_relative(png, doc)})", ""]
+        if results[0].dimension == 2 and results[0].kind == "granular":  # Fig. 38: roses at its states
             from rvelab.plot_grains import plot_roses
 
             roses = plot_roses(results[0].path, figures / f"thesis-{e.name}{'-quick' if quick else ''}-roses.png")

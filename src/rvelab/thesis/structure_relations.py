@@ -1,0 +1,104 @@
+"""The thesis's statements about what happens inside its MD examples, checked on the runs' dumps.
+
+Each reads the dump of a result's constraint through :mod:`rvelab.structure`
+(MDAnalysis); the frames are the ends of the load steps (``[output]
+dump_every`` = a load step's length), their F from the result file.
+"""
+
+import numpy as np
+
+from rvelab import structure
+from rvelab.errors import SetupError
+from rvelab.thesis.rows import Row
+
+#: centrosymmetry (Å^2) above which an atom is counted as defective: a stacking fault in fcc gives
+#: a^2 / 2 (6.5 for Cu, tests/test_structure.py), thermal vibration at 300 K below 1
+DEFECTIVE_CS = 2.0
+
+
+def load_step_frames(r, c):
+    """(Universe, load step of each frame, F of each frame) of result ``r``'s constraint ``c``."""
+    work = r.path.with_suffix(".work")
+    u = structure.trajectory(structure.dump_path(work, c))
+    steps = structure.dump_frames(r.path, c, len(u.trajectory))
+    F = r.groups[c]["F"][np.maximum(steps, 0)]
+    return work, u, steps, F
+
+
+def frame_at(x, steps, value):
+    """Index of the frame whose load step's x is closest to ``value`` (frames of the load path only)."""
+    ok = np.flatnonzero(steps >= 0)
+    return int(ok[np.argmin(np.abs(x[steps[ok]] - value))])
+
+
+def defect_moves(results):
+    """10.2.1: the defect moves under the shear and reaches the surface near F12 = 0.15."""
+    rows = []
+    for c in results[0].constraints:
+        r = results[0]
+        work, u, steps, _ = load_step_frames(r, c)
+        mask = structure.interior(work, u)
+        se = structure.site_energies(u, mask)
+        x = r.x(c, "shear")
+        surface = structure.reference_positions(work, u)[~mask]
+        k0, k15, k1 = frame_at(x, steps, 0.0), frame_at(x, steps, 0.15), len(steps) - 1
+        to_surface = [float(np.min(np.linalg.norm(surface[:, :2] - se.results.centre[k, :2], axis=1)))
+                      for k in (k0, k15, k1)]
+        moved = float(np.linalg.norm(se.results.centre[k1, :2] - se.results.centre[k0, :2]))
+        spacing = structure.summary(work).get("lattice", {}).get("a", 1.0)
+        rows.append(Row(f"{c}: defect (site-energy extreme): moved; distance to the surface at F12 = 0, 0.15, end",
+                        "moves through the crystal, reaches the surface near F12 = 0.15 (Figs. 83a-c)",
+                        f"moved {moved:.3g} Å; {', '.join(f'{d:.3g}' for d in to_surface)} Å", moved > spacing,
+                        "holds: it moved by more than a lattice spacing"))
+    return rows
+
+
+def defects_annihilate(results):
+    """10.2.2: the two defects move toward one another and annihilate near F12 = 0.25."""
+    rows = []
+    for c in results[0].constraints:
+        r = results[0]
+        work, u, steps, _ = load_step_frames(r, c)
+        se = structure.site_energies(u, structure.interior(work, u))
+        d = se.results.deviation
+        k0 = int(np.flatnonzero(steps >= 0)[0])
+        rows.append(Row(f"{c}: largest site-energy deviation in the interior at F12 = 0 / at the end (eV)",
+                        "the defects annihilate near F12 = 0.25, leaving an ideal lattice (Fig. 86c)",
+                        f"{d[k0]:.3g} / {d[-1]:.3g}", bool(d[-1] < 0.5 * d[k0]),
+                        "holds: the end's deviation is below half the start's"))
+    return rows
+
+
+def void_partials(results):
+    """10.2.3: partial dislocations leave the void at F13 = 0.15-0.17, at about 45 degrees."""
+    rows = []
+    for c in results[0].constraints:
+        r = results[0]
+        work, u, steps, _ = load_step_frames(r, c)
+        mask = structure.interior(work, u)
+        cs = np.array([np.asarray(ts.data[structure.CS]) for ts in u.trajectory])
+        first = int(np.flatnonzero(steps >= 0)[0])
+        new = mask & (cs[first] < DEFECTIVE_CS)  # not the void's own surface
+        count = (cs[:, new] > DEFECTIVE_CS).sum(axis=1)
+        x = r.x(c, "shear")
+        onset = [k for k in range(first, len(steps)) if count[k] > 0.005 * new.sum()]
+        at = float(x[steps[onset[0]]]) if onset else None
+        rows.append(Row(f"{c}: F13 where more than 0.5 % of the atoms become defective (centrosymmetry > "
+                        f"{DEFECTIVE_CS} Å²)", "partial dislocations at F13 = 0.15-0.17 (Fig. 88)",
+                        "none up to the end" if at is None else f"F13 = {at:.3g} ({count[onset[0]]} atoms)",
+                        None if at is None else bool(0.14 <= at <= 0.18)))
+    return rows
+
+
+def _needs_dump(relation):
+    """``relation``, or one row saying why it could not be checked when a run has no dump."""
+    def checked(results):
+        try:
+            return relation(results)
+        except SetupError as err:
+            return [Row(relation.__doc__.strip().splitlines()[0], "", f"not checked: {err}", None)]
+    checked.__name__ = relation.__name__
+    return checked
+
+
+STRUCTURE_RELATIONS = {f.__name__: _needs_dump(f) for f in (defect_moves, defects_annihilate, void_partials)}
