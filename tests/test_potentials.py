@@ -186,3 +186,59 @@ def test_scenes_use_the_opt_variant_which_gives_the_same_sums(tmp_path):
     plain = evaluate(x, cell, True, form.mass, "pair_style eam/alloy\n" + lines[1])
     assert abs(opt.energy - plain.energy) <= 1e-13 * abs(plain.energy)
     assert relative(opt.forces, plain.forces) <= 1e-13 and relative(opt.virial, plain.virial) <= 1e-13
+
+
+def test_surface_density_table_equals_the_direct_sum_with_scaled_surface_densities(tmp_path):
+    """The eam/fs table of the correction (8.21-8.22): type-2 atoms see k rho, by the direct sum with k_i."""
+    from rvelab.potentials.surface import densities, setfl_of_form, surface_factor, write_surface_fs
+
+    form = SUTTON_CHEN["Cu"]
+    x, cell = fcc_positions(form.a, 3, F_STRAIN, 0.08, seed=8)
+    x = x - x.min(axis=0) + 10.0
+    surface = np.zeros(len(x), dtype=bool)
+    surface[::3] = True  # any subset: the identity does not depend on which atoms
+    rc = form.default_cutoff()
+    k = surface_factor(densities(x, form.density, rc), surface)
+    assert k == pytest.approx(np.mean(densities(x, form.density, rc)[~surface])
+                              / np.mean(densities(x, form.density, rc)[surface]))
+    path = write_surface_fs(setfl_of_form(form), k, tmp_path / "cu.eam.fs")
+    types = np.where(surface, 2, 1)
+    lmp = evaluate(x, np.diag(np.ptp(x, axis=0) + 30.0), False, form.mass,
+                   f"pair_style eam/fs\npair_coeff * * {path} Cu Cu_s", types=types)
+    ref = evaluate_direct(form, x, rc, None, density_factor=np.where(surface, k, 1.0))
+    assert abs(lmp.energy - ref.energy) <= ENERGY_TOL * abs(ref.energy)
+    assert relative(lmp.forces, ref.forces) <= FORCE_TOL and relative(lmp.virial, ref.virial) <= FORCE_TOL
+    plain = evaluate_direct(form, x, rc, None)
+    assert abs(plain.energy - ref.energy) > 1e-3 * abs(ref.energy)  # the correction changes the energy
+
+
+def test_a_scene_with_the_surface_correction_types_its_frame_atoms_and_runs(tmp_path):
+    """[potential] surface_density: frame atoms are type 2, the eam/fs table carries the k of the RVE as built."""
+    from pathlib import Path
+
+    from rvelab.cli import main
+    from rvelab.frame import Frame
+    from rvelab.potentials.surface import densities, read_setfl, surface_factor
+    from rvelab.structure import read_data_positions
+
+    root = Path(__file__).resolve().parents[1]
+    text = (root / "inputs" / "scenes" / "cu-static-quick.toml").read_text()
+    text = text.replace('elements = ["Cu"]', 'elements = ["Cu"]\nsurface_density = true')
+    scene = tmp_path / "surface.toml"
+    scene.write_text(text)
+    out = tmp_path / "surface.h5"
+    assert main(["run", str(scene), "--out", str(out)]) == 0
+    work = out.with_suffix(".work")
+    data = (work / "rve.data").read_text()
+    assert "2 atom types" in data
+    ids, x = read_data_positions(work / "rve.data")
+    tags = Frame.read(work / "rve.frame").tags
+    types = {int(w[0]): int(w[1]) for w in (line.split() for line in data.split("Atoms # atomic")[1].splitlines())
+             if len(w) == 5}
+    assert all(types[t] == 2 for t in tags) and sum(v == 1 for v in types.values()) == len(ids) - len(tags)
+    from rvelab.engine import potentials_dir
+
+    table = read_setfl(Path(potentials_dir()) / "Cu_mishin1.eam.alloy")
+    k = surface_factor(densities(x, table.density, table.cutoff), np.isin(ids, tags))
+    written = list((tmp_path / "tables").glob("Cu_mishin1_surface_*.eam.fs"))
+    assert len(written) == 1 and f"k = {k!r}" in written[0].read_text().splitlines()[1]

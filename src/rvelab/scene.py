@@ -75,6 +75,7 @@ SCHEMA = {
         "file": (str, ""),
         "analytic": (str, ""),  # eam/alloy written by rvelab.potentials: sutton-chen | huang-eam
         "parameters": (str, ""),  # analytic: a Table 3 metal (sutton-chen) or Al-2d/Al-3d (huang-eam)
+        "surface_density": (bool, False),  # eam/alloy: the thesis's surface-density correction (8.21-8.22)
         "elements": (list, []),
         "coeffs": (list, []),  # morse: D0 alpha r0; lj/cut: epsilon sigma
         "cutoff": ((int, float), 0.0),
@@ -209,6 +210,7 @@ RULES = {
         "file": filename(),
         "analytic": choice("sutton-chen", "huang-eam"),
         "parameters": Rule(lambda v: bool(v), "a parameter set of the analytic form (e.g. \"Cu\", \"Al-2d\")"),
+        "surface_density": Rule(lambda v: isinstance(v, bool), "true or false"),
         "elements": strings(1),
         "coeffs": numbers((2, 3), gt=0),
         "cutoff": number(gt=0),
@@ -471,6 +473,9 @@ def _check_values(s, path):
             if p["cutoff"] and not p["cutoff"] > form.nearest_neighbour:
                 _fail(path, f"[potential] cutoff = {p['cutoff']} Å must exceed the nearest-neighbour distance "
                             f"{form.nearest_neighbour:.4f} Å of {p['analytic']} {p['parameters']}")
+        if p["surface_density"] and p["style"] != "eam/alloy":
+            _fail(path, f"[potential] surface_density corrects an EAM's densities (thesis 8.21-8.22); style "
+                        f"{p['style']!r} has none: use it with eam/alloy")
         if p["file"] and p["cutoff"]:
             _fail(path, f"[potential] cutoff = {p['cutoff']}: an eam/alloy file carries its own cutoff (the "
                         f"fifth line of {p['file']}); a cutoff of your own takes an analytic table")

@@ -10,6 +10,8 @@
 
 import json
 
+import numpy as np
+
 from rvelab.errors import SetupError
 from rvelab.lammps_rve import LammpsRVE
 
@@ -64,7 +66,28 @@ def prepare_rve(scene, work, resume):
         return data, frame, json.loads(summary.read_text())["dimension"]
     rve = build_rve(scene)
     rve.write(work)
+    if surface_density(scene):  # the frame atoms are the surface element of the eam/fs table
+        from rvelab.builders.write import write_data
+
+        write_data(rve, data, surface_type=True)
     return data, frame, rve.dimension
+
+
+def surface_density(scene):
+    """Does the scene ask for the thesis's surface-density correction (8.21-8.22)?"""
+    return scene.has("potential") and bool(scene["potential"].get("surface_density"))
+
+
+def surface_interactions(scene, data, frame, where):
+    """``pair_style eam/fs/opt`` lines with the surface-corrected table of the RVE as built (its k noted)."""
+    from rvelab.frame import Frame
+    from rvelab.potentials.surface import surface_table
+    from rvelab.structure import read_data_positions
+
+    ids, x = read_data_positions(data)
+    surface = np.isin(ids, Frame.read(frame).tags)
+    path, k, symbol = surface_table(scene["potential"], x, surface, where)
+    return ["pair_style eam/fs/opt", f"pair_coeff * * {path} {symbol} {symbol}_s"], k
 
 
 def restart_file(work, c, k):
@@ -93,6 +116,8 @@ def scene_rve(scene, c, data, frame, work, done=0):
         options.append("inertia yes")
     if granular:
         interactions = lambda lmp: contact_commands(scene["contact"], scene.path, _mean_radius(lmp))  # noqa: E731
+    elif surface_density(scene):
+        interactions, _ = surface_interactions(scene, data, frame, scene.path)
     else:
         interactions = potential_commands(scene["potential"], scene.path)
     relax_free = None

@@ -64,21 +64,29 @@ def interior(work, universe):
     return ~np.isin(universe.atoms.ids, frame.tags)
 
 
-def reference_positions(work, universe):
-    """(N, 3) reference positions X of the Universe's atoms from ``work/rve.data`` (its Atoms section)."""
-    lines = (Path(work) / "rve.data").read_text().splitlines()
+def read_data_positions(data):
+    """(ids, (N, 3) positions) of the Atoms section of an ``atom_style atomic`` data file."""
+    lines = Path(data).read_text().splitlines()
     start = next(k for k, line in enumerate(lines) if line.split("#")[0].strip() == "Atoms")
-    pos = {}
+    ids, pos = [], []
     for line in lines[start + 1:]:
         words = line.split("#")[0].split()
         if not words:
-            if pos:
+            if ids:
                 break
             continue
         if not words[0].lstrip("-").isdigit():
             break
-        pos[int(words[0])] = [float(w) for w in words[2:5]]
-    return np.array([pos[int(i)] for i in universe.atoms.ids])
+        ids.append(int(words[0]))
+        pos.append([float(w) for w in words[2:5]])
+    return np.array(ids), np.array(pos)
+
+
+def reference_positions(work, universe):
+    """(N, 3) reference positions X of the Universe's atoms from ``work/rve.data``."""
+    ids, x = read_data_positions(Path(work) / "rve.data")
+    where = {int(i): k for k, i in enumerate(ids)}
+    return x[[where[int(i)] for i in universe.atoms.ids]]
 
 
 def _analysis_base():

@@ -18,7 +18,7 @@ def _f(v):
     return repr(float(v))
 
 
-def write_data(rve, path, comment=None, box=None):
+def write_data(rve, path, comment=None, box=None, surface_type=False):
     """LAMMPS data file of an RVE for a non-periodic (shrink-wrapped) box.
 
     Granular RVEs (with radii) use ``atom_style sphere`` (``id type diameter
@@ -30,6 +30,8 @@ def write_data(rve, path, comment=None, box=None):
     z = 0 and the z bounds straddle 0 (read it with ``dimension 2`` and
     ``boundary s s p``); in 3D read it with ``boundary s s s``. ``box``
     ((xlo, xhi), (ylo, yhi)[, (zlo, zhi)]) gives the box instead (a periodic one).
+    ``surface_type`` (crystals): the frame atoms get atom type 2, the same mass
+    (the surface element of :mod:`rvelab.potentials.surface`).
     """
     x = np.asarray(rve.positions, dtype=float)
     sphere = rve.radii is not None
@@ -38,7 +40,12 @@ def write_data(rve, path, comment=None, box=None):
     lo, hi = x.min(axis=0), x.max(axis=0)
     ext = float(np.max(hi - lo)) or 1.0
     pad = max(0.05 * ext, 2.0 * float(np.max(rve.radii)) if sphere else 0.0)
-    lines = [comment, "", f"{len(x)} atoms", "1 atom types", ""]
+    types = np.ones(len(x), dtype=int)
+    if surface_type:
+        if sphere:
+            raise ValueError("write_data: surface_type is for crystal RVEs (atom_style atomic)")
+        types[np.asarray(rve.frame.tags, dtype=int) - 1] = 2
+    lines = [comment, "", f"{len(x)} atoms", f"{types.max()} atom types", ""]
     for d, name in enumerate("xyz"):
         if box is not None and d < len(box):
             lines.append(f"{_f(box[d][0])} {_f(box[d][1])} {name}lo {name}hi")
@@ -60,8 +67,9 @@ def write_data(rve, path, comment=None, box=None):
         lines += [f"{i + 1} 1 {_f(2.0 * r)} {_f(rve.density)} {_f(p[0])} {_f(p[1])} {_f(p[2])}"
                   for i, (r, p) in enumerate(zip(rve.radii, x))]
     else:
-        lines += ["", "Masses", "", f"1 {_f(rve.mass)}", "", "Atoms # atomic", ""]
-        lines += [f"{i + 1} 1 {_f(p[0])} {_f(p[1])} {_f(p[2])}" for i, p in enumerate(x)]
+        lines += ["", "Masses", ""] + [f"{t} {_f(rve.mass)}" for t in range(1, types.max() + 1)]
+        lines += ["", "Atoms # atomic", ""]
+        lines += [f"{i + 1} {t} {_f(p[0])} {_f(p[1])} {_f(p[2])}" for i, (t, p) in enumerate(zip(types, x))]
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
 

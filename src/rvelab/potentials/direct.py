@@ -1,12 +1,13 @@
 """Energy, forces and virial of an embedded-atom form summed over all pairs in numpy.
 
 No tables, no neighbour lists, no LAMMPS: the independent reference the setfl
-tables are checked against. For every ordered pair (i, j, T), with T a
+tables are checked against. k_i = 1 unless a density factor is given (the
+surface-density correction). For every ordered pair (i, j, T), with T a
 translation of the periodic cell (T = 0 only for a cluster) and
 d = x_i - x_j - T, r = |d| < r_c:
 
-    rho_i = sum rho(r),   E = 1/2 sum phi(r) + sum_i F(rho_i),
-    f_i   = -sum g d / r,  g = phi'(r) + (F'(rho_i) + F'(rho_j)) rho'(r),
+    rho_i = k_i sum rho(r),   E = 1/2 sum phi(r) + sum_i F(rho_i),
+    f_i   = -sum g d / r,  g = phi'(r) + (k_i F'(rho_i) + k_j F'(rho_j)) rho'(r),
     W     = -1/2 sum g d (x) d / r     (virial sum r (x) f; periodic: -stress x volume).
 
 Cost O(N^2 x images); meant for a few hundred atoms.
@@ -37,7 +38,7 @@ def translations(cell, cutoff):
     return g @ cell
 
 
-def evaluate_direct(form, positions, cutoff, cell=None):
+def evaluate_direct(form, positions, cutoff, cell=None, density_factor=None):
     """Evaluate ``form`` on atoms at ``positions`` (N, 3), Å.
 
     Parameters
@@ -50,6 +51,9 @@ def evaluate_direct(form, positions, cutoff, cell=None):
         r_c, Å; pairs at r >= r_c are left out (truncated, as the tables are).
     cell : (3, 3) array, optional
         Rows a, b, c of a cell periodic in all three directions; None for a cluster.
+    density_factor : (N,) array, optional
+        rho_i = k_i sum_j rho(r_ij) (the surface-density correction, :mod:`rvelab.potentials.surface`);
+        default 1 for every atom.
 
     Returns
     -------
@@ -65,9 +69,10 @@ def evaluate_direct(form, positions, cutoff, cell=None):
         i, j = np.nonzero(keep)
         pairs.append((i, j, d[i, j], r[i, j]))
     i, j, d, r = (np.concatenate(p) for p in zip(*pairs))
-    rho = np.bincount(i, weights=form.density(r), minlength=len(x))
+    k = np.ones(len(x)) if density_factor is None else np.asarray(density_factor, dtype=float)
+    rho = k * np.bincount(i, weights=form.density(r), minlength=len(x))
     energy = 0.5 * np.sum(form.pair(r)) + np.sum(form.embedding(rho))
-    Fp = form.embedding(rho, 1)
+    Fp = k * form.embedding(rho, 1)  # dE/d(sum_j rho) of each atom
     g = form.pair(r, 1) + (Fp[i] + Fp[j]) * form.density(r, 1)
     unit = d / r[:, None]
     forces = -np.stack([np.bincount(i, weights=g * unit[:, k], minlength=len(x)) for k in range(3)], axis=1)

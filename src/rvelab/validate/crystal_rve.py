@@ -86,6 +86,9 @@ class CrystalRVE:
         More keywords of the fix line (``min_det 0``, ...).
     log : str, optional
         LAMMPS log file of the instance (default: none).
+    surface_density : bool
+        The thesis's surface-density correction (8.21-8.22): the frame atoms become the surface
+        element of an ``eam/fs`` table (:mod:`rvelab.potentials.surface`; EAM materials only).
 
     Examples
     --------
@@ -95,7 +98,7 @@ class CrystalRVE:
     """
 
     def __init__(self, n, kind, material=CU_MISHIN, a=None, penalty=None, ftol=1e-8, maxiter=100000,
-                 workdir=None, threads=1, extra="", log=None):
+                 workdir=None, threads=1, extra="", log=None, surface_density=False):
         if kind not in STYLES:
             raise SetupError(f"CrystalRVE: kind must be one of {sorted(STYLES)}, got {kind!r}")
         self.n, self.kind, self.material = int(n), kind, material
@@ -106,6 +109,17 @@ class CrystalRVE:
         self.workdir = Path(workdir or tempfile.mkdtemp(prefix=f"rvelab-{kind}{n}-"))
         self.rve.write(self.workdir)
         fr = self.rve.frame
+        interactions = material.pair_commands().splitlines()
+        if surface_density:
+            from rvelab.builders.write import write_data
+            from rvelab.potentials.surface import surface_table
+
+            write_data(self.rve, self.workdir / "rve.data", surface_type=True)
+            surface = np.isin(np.arange(1, self.rve.natoms + 1), fr.tags)
+            path, self.surface_factor, symbol = surface_table(
+                {"style": "eam/alloy", "file": material.file, "elements": [material.element]},
+                self.rve.positions, surface, where=f"CrystalRVE({self.n}, {kind})")
+            interactions = ["pair_style eam/fs", f"pair_coeff * * {path} {symbol} {symbol}_s"]
         self._frame_idx = np.asarray(fr.tags) - 1
         self._area = np.asarray(fr.area)
         self._origin = np.asarray(fr.rves[0].origin)
@@ -115,7 +129,7 @@ class CrystalRVE:
         # interior: farther than one lattice constant from every face
         self._core = np.all((X > lo + 1.01 * self.a) & (X < hi - 1.01 * self.a), axis=1)
         self.sim = LammpsRVE(kind, self.workdir / "rve.frame", data=self.workdir / "rve.data", units="metal",
-                             interactions=material.pair_commands().splitlines(), timestep=1e-5, neighbor=1.0,
+                             interactions=interactions, timestep=1e-5, neighbor=1.0,
                              penalty=[self.penalty], fix_options=extra, threads=threads, log=log,
                              where=f"CrystalRVE({self.n}, {kind})")
         self.sim.command(["thermo_style custom step pe fnorm f_C", "min_style cg",

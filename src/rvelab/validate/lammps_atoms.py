@@ -35,7 +35,7 @@ def lammps_cell_words(cell):
     return [0.0, c[0, 0], 0.0, c[1, 1], 0.0, c[2, 2], c[1, 0], c[2, 0], c[2, 1]]
 
 
-def evaluate(positions, cell, periodic, masses, pair_commands):
+def evaluate(positions, cell, periodic, masses, pair_commands, types=None):
     """Evaluate one configuration with a LAMMPS pair style.
 
     Parameters
@@ -50,12 +50,16 @@ def evaluate(positions, cell, periodic, masses, pair_commands):
         Atom mass (one type), g/mol.
     pair_commands : str
         ``pair_style``/``pair_coeff`` lines (metal units).
+    types : (N,) int array, optional
+        Atom types 1..T (default all 1); every type gets the same mass.
 
     Returns
     -------
     Evaluation
     """
     x = np.asarray(positions, dtype=float)
+    types = np.ones(len(x), dtype=int) if types is None else np.asarray(types, dtype=int)
+    ntypes = int(types.max())
     words = " ".join(repr(float(w)) for w in lammps_cell_words(cell))
     lmp = lammps_instance()
     try:
@@ -65,12 +69,12 @@ def evaluate(positions, cell, periodic, masses, pair_commands):
             atom_modify map array
             boundary {'p p p' if periodic else 'f f f'}
             region cell prism {words} units box
-            create_box 1 cell
+            create_box {ntypes} cell
         """, where="calculator comparison")
         n = len(x)
-        lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, x.ravel().tolist())
+        lmp.create_atoms(n, list(range(1, n + 1)), [int(t) for t in types], x.ravel().tolist())
         commands(lmp, f"""
-            mass 1 {float(masses)!r}
+            mass * {float(masses)!r}
             {pair_commands}
             compute W all pressure NULL virial
             thermo_style custom step pe vol c_W[1]
