@@ -162,3 +162,41 @@ def dump_frames(result, constraint, n_frames):
 def summary(work):
     """The RVE summary written beside the run (``summary.json``)."""
     return json.loads((Path(work) / "summary.json").read_text())
+
+
+def nearest_neighbour_bonds(X, spacing, tol=0.15):
+    """(B, 2) index pairs of atoms closer than (1 + tol) ``spacing`` in the reference positions X."""
+    from scipy.spatial import cKDTree
+
+    return cKDTree(np.asarray(X, dtype=float)).query_pairs((1 + tol) * spacing, output_type="ndarray")
+
+
+def bond_lengths(universe, bonds):
+    """(frames, B) lengths of ``bonds`` from each frame's window-averaged positions."""
+    out = []
+    for ts in universe.trajectory:
+        x = np.stack([ts.data[k] for k in AVERAGED[:3]], axis=1).astype(float)
+        out.append(np.linalg.norm(x[bonds[:, 0]] - x[bonds[:, 1]], axis=1))
+    return np.asarray(out)
+
+
+def first_broken(lengths, spacing, factor=1.5):
+    """Bond indices ordered by the frame at which each first exceeds ``factor`` x ``spacing``
+    (bonds that never break left out), and those frames."""
+    broken = lengths > factor * spacing
+    ever = np.flatnonzero(broken.any(axis=0))
+    first = broken[:, ever].argmax(axis=0)
+    order = np.lexsort((-lengths[-1, ever], first))  # earliest first; of equal frames the most stretched
+    return ever[order], first[order]
+
+
+def pair_force(potential):
+    """f(r) (eV/Å, repulsion positive) of a scene's ``lj/cut`` or ``morse`` ``[potential]``."""
+    style, c = potential["style"], [float(v) for v in potential.get("coeffs", [])]
+    if style == "lj/cut":
+        eps, sig = c
+        return lambda r: 24 * eps / r * (2 * (sig / r) ** 12 - (sig / r) ** 6)
+    if style == "morse":
+        d0, alpha, r0 = c
+        return lambda r: 2 * alpha * d0 * (np.exp(-2 * alpha * (r - r0)) - np.exp(-alpha * (r - r0)))
+    raise SetupError(f"structure analysis: pair forces need an lj/cut or morse potential, got {style!r}")

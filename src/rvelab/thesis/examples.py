@@ -102,7 +102,7 @@ EXAMPLES += (
             (Panel("89", 0, 2, 1.0, "shear"),), ("void_yield", "void_partials"), states=(0.0, 0.15, 0.16, 0.17)),
     Example("lj-2910-fracture", "10.2.4", "2D LJ Al lattice with an elliptical void under S, stretched",
             "Figs. 91-94", (Panel("93a", 0, 0, 1.0, "dF11"), Panel("93a", 1, 1, 1.0, "dF11")),
-            ("fracture_softening",), states=(0.0, 0.11, 0.25)),
+            ("fracture_softening", "crack_forces"), states=(0.0, 0.11, 0.25)),
 )
 
 #: (softer, stiffer, relation): the thesis's statements about two groups of examples

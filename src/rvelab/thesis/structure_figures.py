@@ -17,6 +17,17 @@ from rvelab import structure
 from rvelab.thesis.structure_relations import DEFECTIVE_CS, frame_at, load_step_frames
 
 
+def _bulk_limits(ax, xy, pad=0.08):
+    """Axis limits around the RVE: atoms that left it (a fractured S RVE's evaporated ones) do not set
+    them. Returns the mask of the atoms inside."""
+    lo, hi = np.percentile(xy, 1, axis=0), np.percentile(xy, 99, axis=0)
+    span = hi - lo
+    lo, hi = lo - pad * span, hi + pad * span
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    return np.all((xy >= lo) & (xy <= hi), axis=1)
+
+
 def structure_figure(example, result, constraint, png):
     """One row of panels for ``example``'s states from ``result``'s dump of ``constraint``; returns ``png``."""
     import matplotlib
@@ -32,9 +43,21 @@ def structure_figure(example, result, constraint, png):
     X = structure.reference_positions(work, u)
     w = structure.fluctuations(u, X, F)
     three_d = result.dimension == 3
-    n = len(frames) + 1
+    bonds = "crack_forces" in example.relations
+    n = len(frames) + 1 + int(bonds)
     fig, ax = plt.subplots(1, n, figsize=(3.6 * n, 3.6), squeeze=False)
+    fluct = ax[0, -2] if bonds else ax[0, -1]
     label = f"ΔF̄{kind[2:]}" if kind.startswith("dF") else "F̄{}{}".format(*(a + 1 for a in result.shear_axes()))
+    if bonds:  # Fig. 93b: the forces of the bonds where a crack starts
+        from rvelab.thesis.structure_relations import crack_bonds
+
+        pairs, f, bond_steps, _ = crack_bonds(result, constraint)
+        for b, (i, j) in enumerate(pairs):
+            ax[0, -1].plot(x[bond_steps], f[:, b], lw=1.0, label=f"atoms {i + 1}-{j + 1}")
+        ax[0, -1].set_title("tensile force of the first bonds to break (Fig. 93b)", fontsize=7)
+        ax[0, -1].set_xlabel(label)
+        ax[0, -1].set_ylabel("eV/Å")
+        ax[0, -1].legend(fontsize=6)
     cs = np.array([np.asarray(ts.data[structure.CS]) for ts in u.trajectory]) if three_d else None
     for a, k in zip(ax[0], frames):
         u.trajectory[k]
@@ -53,6 +76,7 @@ def structure_figure(example, result, constraint, png):
             e = np.asarray(ts.data[structure.AVERAGED[3]], dtype=float)
             lo, hi = np.percentile(e[mask], [2, 98])
             sc = a.scatter(pos[:, 0], pos[:, 1], c=e, s=6, cmap="viridis", vmin=lo, vmax=hi)
+            _bulk_limits(a, pos[:, :2])
             a.set_ylabel("y (Å)")
             title = "site energy U_i (eV), time-averaged"
         a.set_title(f"{label} = {x[steps[k]]:.3g}: {title}", fontsize=7)
@@ -66,15 +90,16 @@ def structure_figure(example, result, constraint, png):
         centre = X.mean(axis=0)
         band = np.abs(X[:, 1] - centre[1]) < 0.5 * structure.summary(work).get("lattice", {}).get("a", 3.6)
         wt = np.abs(w[last][:, 0]) + np.abs(w[last][:, 2])
-        sc = ax[0, -1].scatter(pos[band, 0], pos[band, 2], c=wt[band], s=5, cmap="magma")
-        ax[0, -1].set_title(f"|w_x| + |w_z| (Å) in the mid-slice, {label} = {x[steps[last]]:.3g} (Fig. 90b)",
+        sc = fluct.scatter(pos[band, 0], pos[band, 2], c=wt[band], s=5, cmap="magma")
+        fluct.set_title(f"|w_x| + |w_z| (Å) in the mid-slice, {label} = {x[steps[last]]:.3g} (Fig. 90b)",
                             fontsize=7)
     else:
         wt = np.abs(w[last][:, 0]) + np.abs(w[last][:, 1])
-        sc = ax[0, -1].scatter(pos[:, 0], pos[:, 1], c=wt, s=6, cmap="magma")
-        ax[0, -1].set_title(f"|w_x| + |w_y| (Å), {label} = {x[steps[last]]:.3g} (Fig. 90b's measure)", fontsize=7)
-    ax[0, -1].set_aspect("equal")
-    fig.colorbar(sc, ax=ax[0, -1], shrink=0.7)
+        inside = _bulk_limits(fluct, pos[:, :2])
+        sc = fluct.scatter(pos[:, 0], pos[:, 1], c=wt, s=6, cmap="magma", vmax=np.percentile(wt[inside], 99))
+        fluct.set_title(f"|w_x| + |w_y| (Å), {label} = {x[steps[last]]:.3g} (Fig. 90b's measure)", fontsize=7)
+    fluct.set_aspect("equal")
+    fig.colorbar(sc, ax=fluct, shrink=0.7)
     fig.suptitle(f"{example.section} {example.name}, {constraint}: {example.figures}", fontsize=9)
     fig.tight_layout()
     Path(png).parent.mkdir(parents=True, exist_ok=True)

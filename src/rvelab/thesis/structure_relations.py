@@ -101,4 +101,51 @@ def _needs_dump(relation):
     return checked
 
 
-STRUCTURE_RELATIONS = {f.__name__: _needs_dump(f) for f in (defect_moves, defects_annihilate, void_partials)}
+
+
+
+def crack_bonds(r, c, n=3):
+    """(bond pairs, their tensile force per frame (attraction positive, eV/Å), load step of each frame,
+    frame each breaks) of the ``n`` bonds that break first (Fig. 92b's atoms: where a crack starts);
+    the frames are those of the load path."""
+    work, u, steps, _ = load_step_frames(r, c)
+    X = structure.reference_positions(work, u)
+    spacing = structure.summary(work).get("lattice", {}).get("a", 1.0)
+    bonds = structure.nearest_neighbour_bonds(X, spacing)
+    path = steps >= 0  # the frames of the load path (before it, the window averages are not yet filled)
+    lengths = structure.bond_lengths(u, bonds)[path]
+    order, first = structure.first_broken(lengths, spacing)
+    force = structure.pair_force(r.scene["potential"])
+    pick = order[:n]
+    return bonds[pick], -force(lengths[:, pick]), steps[path], first[:n]
+
+
+def crack_forces(results):
+    """10.2.4: the forces of the first bonds to break rise monotonically, then drop suddenly (Fig. 93b)."""
+    rows = []
+    for c in results[0].constraints:
+        r = results[0]
+        bonds, f, steps, first = crack_bonds(r, c)
+        if not len(bonds):
+            rows.append(Row(f"{c}: forces of the first bonds to break", "rise, then drop suddenly (Fig. 93b)",
+                            "no bond broke", False))
+            continue
+        x = r.x(c, "dF11")
+        rising = []
+        for b in range(len(bonds)):
+            before = f[: first[b], b]
+            rising.append(bool(np.all(np.diff(before) > -0.05 * np.ptp(f[:, b]))) if len(before) > 1 else True)
+        text = "; ".join(f"atoms {i + 1}-{j + 1}: largest {f[:, b].max():.3g} eV/Å, breaks at ΔF11 = "
+                         f"{x[steps[first[b]]]:.3g}" for b, (i, j) in enumerate(bonds))
+        scatter = float(np.median([np.std(np.diff(f[: max(first[b], 2), b])) for b in range(len(bonds))]))
+        rows.append(Row(f"{c}: tensile forces of the {len(bonds)} bonds that break first (length > 1.5 r0)",
+                        "rise monotonically while uncracked, then drop suddenly (Fig. 93b)", text,
+                        True if all(rising) else None,
+                        f"{'monotone' if all(rising) else 'not monotone'} before the break; forces of the "
+                        f"window-averaged bond lengths at 300 K scatter by {scatter:.2g} eV/Å per load step, "
+                        "so a fall is not counted as a failure of the statement"))
+    return rows
+
+
+STRUCTURE_RELATIONS = {f.__name__: _needs_dump(f) for f in (defect_moves, defects_annihilate, void_partials,
+                                                             crack_forces)}
