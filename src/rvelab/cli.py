@@ -198,13 +198,19 @@ def _run(scene_file, out, resume, plot, allow_changes=False):
     import warnings
 
     from rvelab.engine import launcher_rank_size
+    from rvelab.errors import SetupError
     from rvelab.lifecycle import Interrupted
     from rvelab.scene import load_scene
 
     scene = load_scene(scene_file)
     out = out or f"results/{scene.name}.h5"
     runner = _function(RUNNERS[scene.kind])
-    rank0 = launcher_rank_size()[0] == 0
+    rank, size = launcher_rank_size()
+    if size > 1 and scene.kind != "fe2":  # every rank says so and stops: none waits for the others
+        raise SetupError(f"rvelab run: scene {scene.path} ({scene.kind}) runs its RVE in one process, but "
+                         f"mpiexec started {size} ranks; run it without mpiexec and use [scene] threads for "
+                         "OpenMP (FE² scenes split their RVEs over MPI ranks)")
+    rank0 = rank == 0
     try:
         with warnings.catch_warnings():
             _show_rvelab_warnings()

@@ -128,16 +128,18 @@ def granular_restart_commands(restart_file):
     return [f"read_restart {restart_file}", GRANULAR_PAIR_STYLE, "comm_modify vel yes"]
 
 
-def potential_commands(potential, scene_path="<scene>"):
-    """``pair_style``/``pair_coeff`` lines for a ``[potential]`` section."""
+def potential_commands(potential, scene_path="<scene>", threads=1):
+    """``pair_style``/``pair_coeff`` lines for a ``[potential]`` section (``threads`` > 1: the plain EAM style,
+    which LAMMPS's ``-sf omp`` turns into its OpenMP variant; the OPT one has none)."""
     style = potential["style"]
+    eam = EAM_PAIR_STYLE if threads <= 1 else "pair_style eam/alloy"
     if style == "eam/alloy" and potential.get("analytic"):
         from rvelab.potentials.tables import analytic_table
 
         path, form = analytic_table(potential["analytic"], potential.get("parameters", ""),
                                     potential.get("cutoff"), where=f"scene {scene_path}: [potential]")
         elements = " ".join(potential.get("elements") or [form.symbol])
-        return [EAM_PAIR_STYLE, f"pair_coeff * * {path} {elements}"]
+        return [eam, f"pair_coeff * * {path} {elements}"]
     if style == "eam/alloy":
         from rvelab.engine import potentials_dir
 
@@ -150,7 +152,7 @@ def potential_commands(potential, scene_path="<scene>"):
         elements = " ".join(potential["elements"])
         if not elements:
             raise SetupError(f"scene {scene_path}: [potential] eam/alloy needs 'elements'")
-        return [EAM_PAIR_STYLE, f"pair_coeff * * {path} {elements}"]
+        return [eam, f"pair_coeff * * {path} {elements}"]
     coeffs = [float(c) for c in potential["coeffs"]]
     need = {"morse": 3, "lj/cut": 2}[style]
     if len(coeffs) != need or not potential["cutoff"] > 0:

@@ -38,6 +38,7 @@ SCHEMA = {
         "timestep": ((int, float), REQUIRED),
         "seed": (int, 1),
         "max_hours": ((int, float), 24.0),  # refuse a run estimated to take longer (rvelab.check)
+        "threads": (int, 1),  # OpenMP threads of each LAMMPS instance (the /omp pair styles)
         "max_memory_gb": ((int, float), None),  # ... or to need more memory (None: half of the machine's)
     },
     "build": {
@@ -169,6 +170,7 @@ RULES = {
         "seed": Rule(lambda v: 1 <= v <= MAX_SEED, f"an integer from 1 to {MAX_SEED}",
                      "the seed of the packing and of LAMMPS's random numbers"),
         "max_hours": number(gt=0, why="the longest estimated run time accepted"),
+        "threads": count(1, "OpenMP threads per LAMMPS instance"),
         "max_memory_gb": number(gt=0, why="the most estimated memory accepted"),
     },
     "build": {

@@ -87,7 +87,8 @@ def surface_interactions(scene, data, frame, where):
     ids, x = read_data_positions(data)
     surface = np.isin(ids, Frame.read(frame).tags)
     path, k, symbol = surface_table(scene["potential"], x, surface, where)
-    return ["pair_style eam/fs/opt", f"pair_coeff * * {path} {symbol} {symbol}_s"], k
+    style = "eam/fs/opt" if scene["scene"]["threads"] <= 1 else "eam/fs"  # -sf omp: eam/fs/omp
+    return [f"pair_style {style}", f"pair_coeff * * {path} {symbol} {symbol}_s"], k
 
 
 def restart_file(work, c, k):
@@ -119,7 +120,7 @@ def scene_rve(scene, c, data, frame, work, done=0):
     elif surface_density(scene):
         interactions, _ = surface_interactions(scene, data, frame, scene.path)
     else:
-        interactions = potential_commands(scene["potential"], scene.path)
+        interactions = potential_commands(scene["potential"], scene.path, threads=sc["threads"])
     relax_free = None
     if not granular and not done:
         relax_free = float(scene["static"]["ftol"] if scene.has("static") else 1e-8)
@@ -127,7 +128,7 @@ def scene_rve(scene, c, data, frame, work, done=0):
                     data=None if done else data, restart=restart_file(work, c, done - 1) if done else None,
                     units=sc["units"], granular=granular, interactions=interactions, timestep=sc["timestep"],
                     penalty=cons[f"penalty_{c}"], fix_options=" ".join(options), relax_free=relax_free,
-                    reference_frame=reference, fix_id=FIX, where=f"scene {scene.name}, {c}")
+                    reference_frame=reference, fix_id=FIX, threads=sc["threads"], where=f"scene {scene.name}, {c}")
     if cons[f"penalty_{c}"]:
         _check_penalty(rve, scene, c)
     tail = []

@@ -95,14 +95,15 @@ PANELS_84 = (Panel("84a", 0, 0, 1.0, "shear"), Panel("84b", 1, 1, 1.0, "shear"),
 EXAMPLES += (
     Example("eam2d-263-defect", "10.2.1", "2D triangular Al lattice with a point defect, Huang EAM, F12 to 0.25",
             "Figs. 83-85", PANELS_84, ("bound_order_driven", "steepens_after", "defect_moves"),
-            states=(0.015, 0.085, 0.150)),
+            states=(0.015, 0.085, 0.150), minutes=5.1),
     Example("eam2d-1440-two-defects", "10.2.2", "2D triangular Al lattice with two opposite point defects",
-            "Fig. 86", PANELS_84, ("bound_order_driven", "defects_annihilate"), states=(0.01, 0.13, 0.25)),
+            "Fig. 86", PANELS_84, ("bound_order_driven", "defects_annihilate"), states=(0.01, 0.13, 0.25),
+            minutes=18.6),
     Example("sc-34320-void", "10.2.3", "Cu nanovoid (34320 atoms, Sutton-Chen) under S, F13 to 0.25", "Figs. 87-90",
             (Panel("89", 0, 2, 1.0, "shear"),), ("void_yield", "void_partials"), states=(0.0, 0.15, 0.16, 0.17)),
     Example("lj-2910-fracture", "10.2.4", "2D LJ Al lattice with an elliptical void under S, stretched",
             "Figs. 91-94", (Panel("93a", 0, 0, 1.0, "dF11"), Panel("93a", 1, 1, 1.0, "dF11")),
-            ("fracture_softening", "crack_forces"), states=(0.0, 0.11, 0.25)),
+            ("fracture_softening", "crack_forces"), states=(0.0, 0.11, 0.25), minutes=1.6),
 )
 
 #: (softer, stiffer, relation): the thesis's statements about two groups of examples
