@@ -41,7 +41,7 @@ from rvelab.errors import SetupError
 
 GRANULAR_PAIR_STYLE = "pair_style granular"
 #: the OPT variant of eam/alloy: the same sums (energy, forces and virial equal to round-off, 1e-15
-#: relative), 1.24x faster per atom step on the Sutton-Chen Cu table (doc/potentials.md)
+#: relative), 1.38x faster per atom step on the Sutton-Chen Cu table (benchmarks/eam_speed.py)
 EAM_PAIR_STYLE = "pair_style eam/alloy/opt"
 ELLIPSE_PAIR_STYLE = "pair_style rve/ellipse"
 

@@ -7,11 +7,11 @@ divided by their own largest value; the last column has the potential and
 kinetic energy at the end of each load step (Figs. 85, 94 show them in time).
 """
 
-from pathlib import Path
 
 import numpy as np
 
-COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
+from rvelab.thesis.figure_style import COLORS, finish
+
 
 
 def md_figure(example, results, png):
@@ -51,11 +51,4 @@ def md_figure(example, results, png):
     ax[0, -1].set_title("potential energy at each load step's end (Fig. 85)", fontsize=8)
     ax[1, -1].set_title("kinetic energy at each load step's end", fontsize=8)
     ax[1, -1].set_xlabel("load step")
-    handles = [plt.Line2D([], [], color=COLORS[c], label=c) for c in r.groups]
-    fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False)
-    fig.suptitle(f"{example.section} {example.name}: {example.title}", y=0.995, fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
-    Path(png).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=90)
-    plt.close(fig)
-    return png
+    return finish(fig, example, r.groups, png)

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.thesis.examples import COMPARISONS, EXAMPLES, GROUPS
+from rvelab.thesis.figure_style import COLORS, finish
 from rvelab.thesis.relations import Result, compare, compare_groups, criteria, rows_of
 from rvelab.thesis.runs import equilibrium_file, result_files, status
 
-COLORS = {"D": "tab:red", "P": "tab:blue", "S": "tab:green"}
 
 
 def _label(p, r):
@@ -76,14 +76,7 @@ def figure(example, results, png):
         ax[0, n + 2].set_title("S: volume density (Fig. 55b)", fontsize=8)
         ax[0, n + 2].axvline(r.n_compression, color="0.6", lw=0.8, ls=":")
         ax[1, n + 2].axis("off")
-    handles = [plt.Line2D([], [], color=COLORS[c], label=c) for c in r.groups]
-    fig.legend(handles=handles, loc="upper center", ncol=len(handles), frameon=False)
-    fig.suptitle(f"{example.section} {example.name}: {example.title}", y=0.995, fontsize=9)
-    fig.tight_layout(rect=(0, 0, 1, 0.94))
-    Path(png).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=90)
-    plt.close(fig)
-    return png
+    return finish(fig, example, r.groups, png)
 
 
 def _kinetic_energy_in_time(ax, r, steps=8):
