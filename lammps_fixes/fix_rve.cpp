@@ -56,7 +56,7 @@ FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), nrve(0), dim(domain->dimension), state(nullptr), eps_f(0.0),
     eps_c(0.0), min_det(DEFAULT_MIN_DET), eps_f_auto(1), eps_c_auto(1), remap_flag(1),
     inertia_flag(0), rotation_flag(0), centroid_flag(-1), guard_warn(0), reduced(0), computed(0),
-    orientations_pending(0), step_dt(0.0), f_version(0), nframe(0), f_variable(0), f_stale(1),
+    nframe(0), orientations_pending(0), step_dt(0.0), f_version(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
 }
@@ -135,6 +135,13 @@ void FixRVE::construct(int narg, char **arg)
       if (!(frame_tol > 0.0))
         error->all(FLERR, "Fix {} ({}): frame_tol must be > 0, got {}", id, style, arg[iarg + 1]);
       iarg += 2;
+    } else if (key == "enforce") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " enforce", error);
+      const std::string v = arg[iarg + 1];
+      if (v != "penalty" && v != "exact")
+        error->all(FLERR, "Fix {} ({}): enforce must be penalty or exact, got '{}'", id, style, v);
+      exact_flag = (v == "exact");
+      iarg += 2;
     } else if (key == "centroid" && centroid_flag >= 0) {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " centroid", error);
       centroid_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
@@ -143,12 +150,15 @@ void FixRVE::construct(int narg, char **arg)
       const int used = parse_keyword(iarg, narg, arg);
       if (used == 0)
         error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, min_det, "
-                   "remap, inertia, stability, frame_tol{}{}", id, style, key,
+                   "remap, inertia, stability, frame_tol, enforce{}{}", id, style, key,
                    centroid_flag >= 0 ? ", centroid" : "", extra_keywords());
       iarg += used;
     }
   }
   if (file.empty()) error->all(FLERR, "Fix {} ({}): the keyword 'frame FILE' is required", id, style);
+  if (exact_flag && !(eps_f_auto && eps_c_auto))
+    error->all(FLERR, "Fix {} ({}): 'enforce exact' imposes the constraint without a penalty; drop "
+               "the keyword penalty (or use 'enforce penalty')", id, style);
 
   read_frame(file);
   nrve = (int) frame.rves.size();
@@ -179,6 +189,11 @@ void FixRVE::construct(int narg, char **arg)
   centroid_xc.assign(3 * nrve, 0.0);
   centroid_d.assign(3 * nrve, 0.0);
   centroid_scale.assign(nframe, 0.0);
+  support.assign(3 * nframe, 0.0);
+  multiplier.assign(9 * nrve, 0.0);
+  fbar_rate.assign(9 * nrve, 0.0);
+  fbar_last.assign(9 * nrve, 0.0);
+  dof_flag = exact_flag;
 
   // outputs: scalar = penalty energy, vector = outputs of RVE 1, array = one row per RVE
   scalar_flag = 1;
@@ -229,6 +244,7 @@ int FixRVE::setmask()
 {
   int mask = POST_FORCE | MIN_POST_FORCE | PRE_EXCHANGE | MIN_PRE_EXCHANGE | PRE_NEIGHBOR |
       MIN_PRE_NEIGHBOR;
+  if (exact_flag) mask |= INITIAL_INTEGRATE | POST_INTEGRATE | FINAL_INTEGRATE | MIN_PRE_FORCE;
   return mask;
 }
 
@@ -486,6 +502,12 @@ void FixRVE::init()
 
   gather_reference();
   if (!frame_checked) check_frame_geometry(Xframe);
+  if (exact_flag) {
+    // no penalty, so no penalty mode to choose or to guard
+    check_exact_order();
+    f_version++;
+    return;
+  }
   std::vector<Mode> modes;
   penalty_modes(modes);
   choose_penalties(modes);
@@ -757,6 +779,15 @@ void FixRVE::setup_pre_exchange()
     if (fbar[j] != fprev[j]) changed = true;
   if (remap_flag && changed) remap_atoms(fprev);
   fprev = fbar;
+  if (!exact_flag) return;
+  // onto the constraint before the first forces (frame_local is rebuilt once
+  // more after the exchange)
+  fbar_last = fbar;
+  std::fill(fbar_rate.begin(), fbar_rate.end(), 0.0);
+  pre_neighbor();
+  const bool run = update->whichflag == 1;
+  const Metric m = run ? run_metric() : min_metric();
+  exact_positions(m, run || m.mass);
 }
 
 /* ----------------------------------------------------------------------
@@ -789,24 +820,32 @@ void FixRVE::pre_neighbor()
 void FixRVE::setup(int)
 {
   compute_constraint();
+  if (!exact_flag) return;
+  exact_forces(run_metric());
+  reproject = later_forces;
 }
 
 void FixRVE::min_setup(int)
 {
   compute_constraint();
+  if (exact_flag) exact_forces(min_metric());
 }
 
+// exact: the forces are projected here (their reaction is the support force) and again in
+// final_integrate(), once fixes after this one have added theirs
 void FixRVE::post_force(int)
 {
-  orientations_pending = rotation_flag;
+  orientations_pending = rotation_flag && !exact_flag;
   step_dt = update->dt;
   compute_constraint();
   orientations_pending = 0;
+  if (exact_flag) exact_forces(run_metric());
 }
 
 void FixRVE::min_post_force(int)
 {
   compute_constraint();
+  if (exact_flag) exact_forces(min_metric());
 }
 
 
@@ -886,7 +925,10 @@ void FixRVE::compute_constraint()
 {
   if (f_variable || f_stale) evaluate_F();
   fprev = fbar;
-  apply_constraint();
+  if (exact_flag)
+    begin_force_projection();
+  else
+    apply_constraint();
   computed = 1;
   reduced = 0;
 }
@@ -923,6 +965,9 @@ void FixRVE::reduce_outputs()
         for (int b = 0; b < 3; b++) s[3 * a + b] += f[i][a] * (xu[b] - o[b]);
     }
   }
+  if (comm->me == 0)
+    for (int k = 0; k < nrve; k++)
+      for (int j = 0; j < 9; j++) acc[NACC * k + ALAMBDA + j] = multiplier[9 * k + j];
   MPI_Allreduce(acc.data(), acc_all.data(), NACC * nrve, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(mx.data(), mx_all.data(), NMAX * nrve, MPI_DOUBLE, MPI_MAX, world);
 
@@ -935,9 +980,11 @@ void FixRVE::reduce_outputs()
       if (inertia_flag) w -= s[AINERTIA + c];
       o[OSIGMA + c] = w / vol;
     }
-    // first Piola-Kirchhoff P = J sigma F^-T
+    // first Piola-Kirchhoff P = J sigma F^-T with J = |v| / |V|, the volume ratio sigma
+    // is divided by: det F for D and P; for S the frame's enclosed volume, so that
+    // P = sum a_q (x) F^-1 (x_q - O) / |V| equals S's multiplier Lambda (a_q = Lambda A_q)
     const double *finv = &fbar_inv[9 * k];
-    const double jac = det3(&fbar[9 * k]);
+    const double jac = vol / frame.rves[k].volume;
     for (int a = 0; a < 3; a++)
       for (int b = 0; b < 3; b++) {
         double p = 0.0;
@@ -948,6 +995,7 @@ void FixRVE::reduce_outputs()
     o[ORESID] = std::sqrt(mx_all[NMAX * k + MRESID2]);
     o[OROT] = rotation_angle(mx_all[NMAX * k + MROT2]);
     o[OENERGY] = s[AENERGY];
+    for (int j = 0; j < 9; j++) o[OLAMBDA + j] = s[ALAMBDA + j];
   }
   reduced = 1;
 }
@@ -1040,6 +1088,8 @@ void FixRVE::set_F_constant(int first, int n, const double *f)
 
 std::vector<FixRVE::ModeInfo> FixRVE::stability_modes(double &eps_f_now, double &eps_c_now)
 {
+  eps_f_now = eps_c_now = 0.0;
+  if (exact_flag) return {};    // no penalty, no penalty mode
   gather_reference();
   std::vector<Mode> modes;
   penalty_modes(modes);

@@ -11,6 +11,13 @@
    outputs. A derived class computes its constraint forces and names its
    penalty modes (for the stability guard and the default penalties).
 
+   With 'enforce exact' (fix_rve_exact.cpp) the constraint is imposed by
+   projection instead of a penalty: the frame atoms' forces are projected
+   onto the constraint after every force evaluation (the removed part is the
+   support force), and their positions and velocities after every position
+   update (that only removes round-off: projected forces keep a linear
+   constraint).
+
    Constraints that couple frame atoms (P, S) read the frame of all RVEs
    gathered on every rank by one reduction of O(M) numbers per step, so no
    partner atom has to be a ghost and the forces do not depend on the
@@ -38,7 +45,9 @@ class FixRVE : public Fix {
   enum { SX, SY, SZ, QW, QX, QY, QZ, FRAME, RVE, RW, RX, RY, RZ, NSTATE };
   static constexpr int NRESTART = FRAME;    // X and quaternion go to restart files, then RW..RZ
   // indices of the per-RVE output vector
-  enum { OSIGMA = 0, OPK1 = 9, OVOL = 18, ORESID = 19, OROT = 20, OENERGY = 21, NOUT = 22 };
+  // OLAMBDA: the multiplier Lambda of S (a_q = Lambda A_q; 0 for D and P)
+  enum { OSIGMA = 0, OPK1 = 9, OVOL = 18, ORESID = 19, OROT = 20, OENERGY = 21, OLAMBDA = 22,
+         NOUT = 31 };
 
   FixRVE(class LAMMPS *, int, char **);
   ~FixRVE() override;
@@ -52,6 +61,12 @@ class FixRVE : public Fix {
   void min_setup(int) override;
   void post_force(int) override;
   void min_post_force(int) override;
+  // enforce exact (fix_rve_exact.cpp)
+  void initial_integrate(int) override;
+  void post_integrate() override;
+  void final_integrate() override;
+  void min_pre_force(int) override;
+  bigint dof(int) override;
   double compute_scalar() override;
   double compute_vector(int) override;
   double compute_array(int, int) override;
@@ -118,7 +133,8 @@ class FixRVE : public Fix {
   int guard_warn;          // 1: an unstable penalty only warns
 
   // per-RVE sums of one step: support sum a (x) (x-O), energy, inertia sum f (x) (x-O)
-  enum { ASUP = 0, AENERGY = 9, AINERTIA = 10, NACC = 19 };
+  // and Lambda of S (rank 0's copy)
+  enum { ASUP = 0, AENERGY = 9, AINERTIA = 10, ALAMBDA = 19, NACC = 28 };
   // per-RVE maxima, kept squared so the per-atom loops take no roots:
   // residual^2 and sin^2(theta/2) of the largest rotation
   enum { MRESID2 = 0, MROT2 = 1, NMAX = 2 };
@@ -180,6 +196,51 @@ class FixRVE : public Fix {
   virtual double current_volume(int k);
   // the stiffest penalty modes, after gather_reference(); called in init()
   virtual void penalty_modes(std::vector<Mode> &modes) = 0;
+
+  // --- exact enforcement (keyword enforce exact, fix_rve_exact.cpp) ---
+  // The metric of the projections: masses in MD and in the damped-dynamics
+  // minimisers (fire, quickmin), whose steps are v += dt f/m; unit weights in
+  // the line-search minimisers, whose steps are sums of forces. The frame
+  // centroid is held in MD only (pair forces have no net part, so a
+  // minimiser does not move it).
+  struct Metric {
+    bool mass;        // weights m_q rather than 1
+    bool centroid;    // hold the mass-weighted frame centroid at O + F (X_c - O)
+  };
+  int exact_flag = 0;
+  std::vector<double> support;       // M x 3: reaction on the owned frame atoms since the last force evaluation
+  std::vector<double> multiplier;    // nrve x 9: Lambda of S, summed like support (0 for D and P)
+  std::vector<double> fbar_rate;     // dF/dt per RVE over the last step (F an equal-style variable)
+  std::vector<double> fbar_last;     // F at the last position projection
+  int reproject = 0;       // 1 after setup: fixes defined later may add forces in their own setup
+  int later_forces = 0;    // 1 if fixes after this one add forces in post_force (projected again)
+  int tally_reaction = 1;  // 1: the part a projection removes is the reaction (support, multiplier)
+  Metric run_metric() const { return {true, centroid_flag == 1}; }
+  Metric min_metric() const;
+  double weight(int q, const Metric &m) const { return m.mass ? mframe[q] : 1.0; }
+  // project the owned frame atoms' positions (and velocities, orientations and
+  // angular velocities) onto the constraint at F, velocities at fbar_rate;
+  // returns the largest displacement of an owned atom
+  virtual double exact_positions(const Metric &m, bool velocities) = 0;
+  // project the owned frame atoms' forces (and torques); add the removed part
+  // to support (and multiplier)
+  virtual void exact_forces(const Metric &m) = 0;
+  // degrees of freedom the constraint removes from the atoms of group igroup (collective)
+  virtual bigint exact_dof(int igroup) = 0;
+  // store f_new as the force of frame atom q, f_new - f_old added to its support force
+  // (unless the removed part is that of fixes after this one: tally_reaction 0)
+  void replace_force(int q, double *f, const double *fnew)
+  {
+    double *s = &support[3 * q];
+    if (tally_reaction)
+      for (int c = 0; c < 3; c++) s[c] += fnew[c] - f[c];
+    for (int c = 0; c < 3; c++) f[c] = fnew[c];
+  }
+  void project_later_forces();    // exact_forces() of what later fixes added, not tallied
+  void tally_exact_support();    // support sums of the owned frame atoms
+  void project_state(const Metric &m, bool velocities);    // exact_positions() and the ghosts' copies
+  void begin_force_projection();    // a new force evaluation: supports start from zero
+  void check_exact_order();         // integrators must come after this fix
 
   // helpers for apply_constraint() and tally_outputs()
   // post_force of a run step: the frame orientations have not yet been turned

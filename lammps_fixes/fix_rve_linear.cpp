@@ -123,8 +123,12 @@ void FixRVELinear::tally_outputs()
     double a[3], tq[3], r2, s2, xu[3];
     const double erot = penalty_of(i, a, tq, r2, s2);
     unwrapped(i, xu);
-    tally_support(k, a, xu);
-    tally_energy(k, 0.5 * eps_f * r2 + erot);
+    if (exact_flag) {    // the reaction of the last projection, no penalty energy
+      tally_support(k, &support[3 * ((int) state[i][FRAME] - 1)], xu);
+    } else {
+      tally_support(k, a, xu);
+      tally_energy(k, 0.5 * eps_f * r2 + erot);
+    }
     tally_max(k, MRESID2, r2);
     if (rotation_flag) tally_max(k, MROT2, s2);
   }

@@ -34,6 +34,10 @@ class FixRVELinear : public FixRVE {
   void tally_outputs() override;
   double penalty_of(int i, double *a, double *tq, double &r2, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;
+  // enforce exact (fix_rve_linear_exact.cpp)
+  double exact_positions(const Metric &m, bool velocities) override;
+  void exact_forces(const Metric &m) override;
+  bigint exact_dof(int igroup) override;
 };
 
 }    // namespace LAMMPS_NS

@@ -40,6 +40,7 @@ FixRVEPeriodic::FixRVEPeriodic(LAMMPS *lmp, int narg, char **arg) :
     link_rve.push_back(frame.atoms[m].rve);
     linked[m] = linked[p] = 1;
   }
+  find_groups();
   int unlinked = 0;
   for (int q = 0; q < nframe; q++) unlinked += !linked[q];
   if (unlinked && comm->me == 0)
@@ -55,6 +56,7 @@ void FixRVEPeriodic::init()
 {
   FixRVE::init();
   link_version = -1;
+  if (exact_flag) exact_reference();
 }
 
 /* ----------------------------------------------------------------------
@@ -141,6 +143,11 @@ void FixRVEPeriodic::update_link_targets()
 
 void FixRVEPeriodic::tally_outputs()
 {
+  if (exact_flag) {
+    // the frame is gathered per step only for the penalty; the supports are per rank
+    gather_current(rotation_flag);
+    tally_exact_support();
+  }
   if (comm->me != 0) return;
   update_link_targets();
   const int nlink = (int) link_minus.size();
@@ -149,10 +156,11 @@ void FixRVEPeriodic::tally_outputs()
     double r[3], tq[3], s2;
     const double erot = link_penalty(l, r, tq, s2);
     const double r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    tally_energy(k, 0.5 * eps_f * r2 + erot);
+    if (!exact_flag) tally_energy(k, 0.5 * eps_f * r2 + erot);
     tally_max(k, MRESID2, r2);
     if (rotation_flag) tally_max(k, MROT2, s2);
   }
+  if (exact_flag) return;
   tally_centroid_energy();
   tally_frame_support();
 }

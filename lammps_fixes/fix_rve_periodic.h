@@ -39,6 +39,25 @@ class FixRVEPeriodic : public FixRVE {
   void tally_outputs() override;
   double link_penalty(int l, double *r, double *tq, double &s2) const;
   void penalty_modes(std::vector<Mode> &modes) override;
+
+  // enforce exact (fix_rve_periodic_exact.cpp): the linked groups (connected
+  // components of the link graph: a face pair, an edge or corner star; an
+  // unlinked frame atom is a group of its own) move as one body translated
+  // by F (X_i - X_g) about the group's centroid
+  std::vector<int> group_of;         // group of each frame atom
+  std::vector<int> group_root;       // its member with the smallest frame index (its orientation is the group's)
+  std::vector<int> group_rve;        // RVE of each group
+  int ngroup = 0;
+  std::vector<double> group_X[2];    // reference centroid per group, unit [0] and mass [1] weights, G x 3
+  std::vector<double> group_w[2];    // member count [0] and mass [1] per group
+  std::vector<double> group_inertia; // sum of the members' moments of inertia
+  std::vector<double> exact_buf, exact_buf_all;
+  void find_groups();
+  void exact_reference();
+  double exact_positions(const Metric &m, bool velocities) override;
+  void exact_forces(const Metric &m) override;
+  bigint exact_dof(int igroup) override;
+  void sum_groups(int width);    // exact_buf over all ranks into exact_buf_all
 };
 
 }    // namespace LAMMPS_NS

@@ -82,6 +82,7 @@ void FixRVETraction::init()
                  "({} {} {}), |sum| = {:.3g} of sum |A_q|; a closed frame needs sum A_q = 0", id,
                  k + 1, frame.file, sum[0], sum[1], sum[2], s / norm);
   }
+  if (exact_flag) exact_reference();
 }
 
 /* ----------------------------------------------------------------------
@@ -149,16 +150,26 @@ void FixRVETraction::compute_gmat()
 }
 
 // from the gathered frame of this step, the same on all ranks: rank 0 tallies
+// (exact: the frame is gathered here, and each rank tallies its own supports)
 void FixRVETraction::tally_outputs()
 {
+  if (exact_flag) {
+    gather_current(false);
+    compute_gmat();
+    volume_stale = 1;
+    tally_exact_support();
+  }
   if (comm->me != 0) return;
   for (int k = 0; k < nrve; k++) {
     double g2 = 0.0;
     for (int j = 0; j < 9; j++) g2 += gmat[9 * k + j] * gmat[9 * k + j];
     const double v = frame.rves[k].volume;
-    tally_energy(k, 0.5 * eps_f * g2);
     tally_max(k, MRESID2, g2 / (v * v));
+    if (exact_flag) continue;
+    tally_energy(k, 0.5 * eps_f * g2);
+    for (int j = 0; j < 9; j++) multiplier[9 * k + j] = -eps_f * gmat[9 * k + j];    // a_q = Lambda A_q
   }
+  if (exact_flag) return;
   for (int q = 0; q < nframe; q++) {
     double ga[3];
     matvec3(&gmat[9 * frame_rve[q]], &frame_area[3 * q], ga);

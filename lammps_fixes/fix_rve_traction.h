@@ -37,6 +37,17 @@ class FixRVETraction : public FixRVE {
   void penalty_modes(std::vector<Mode> &modes) override;
   double current_volume(int k) override;
   void enclosed_volumes(const std::vector<double> &x, std::vector<double> &vol) const;
+
+  // enforce exact (fix_rve_traction_exact.cpp): G = 0 by the multiplier
+  // Lambda, a_q = Lambda A_q; the projections need the inverse of the Gram
+  // matrix K = sum_q A_q (x) A_q / w_q per RVE (unit [0] and mass [1] weights)
+  std::vector<double> gram_inv[2];    // nrve x 9 (in 2D the upper 2 x 2 block)
+  std::vector<double> exact_buf, exact_buf_all;
+  void exact_reference();
+  double exact_positions(const Metric &m, bool velocities) override;
+  void exact_forces(const Metric &m) override;
+  bigint exact_dof(int igroup) override;
+  void sum_rves(int width);    // exact_buf over all ranks into exact_buf_all
 };
 
 }    // namespace LAMMPS_NS

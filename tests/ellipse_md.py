@@ -22,7 +22,7 @@ LAW = "1e4 1e3 20.0 1.0 0.01 measure area"
 TIMESTEP = 0.002
 
 
-def setup(lmp, rve_dir, kind):
+def setup(lmp, rve_dir, kind, enforce="penalty"):
     head, read = read_data_commands("ellipse", Path(rve_dir) / "rve.data")
     lmp.commands_list(["units lj", "dimension 2"] + head + ["boundary s s p"] + read)
     lmp.commands_string(f"""
@@ -36,14 +36,14 @@ def setup(lmp, rve_dir, kind):
         variable wz atom 0.3*sin(7.0*x+3.0*y)
         set group all omega 0 0 v_wz
     """)
-    fixes(lmp, rve_dir, kind)
+    fixes(lmp, rve_dir, kind, enforce)
 
 
-def fixes(lmp, rve_dir, kind):
+def fixes(lmp, rve_dir, kind, enforce="penalty"):
     lmp.commands_string(f"""
         variable f11 equal 1.0-0.01*step/{CHUNK * NCHUNK}
         variable f12 equal 0.01*step/{CHUNK * NCHUNK}
-        fix D all {FIXES[kind]} frame {Path(rve_dir) / 'rve.frame'} F v_f11 v_f12 0 0 v_f11 0 0 0 1 inertia yes
+        fix D all {FIXES[kind]} frame {Path(rve_dir) / 'rve.frame'} F v_f11 v_f12 0 0 v_f11 0 0 0 1 inertia yes enforce {enforce}
         fix_modify D energy yes
         fix R all rve/relax alpha 0.05
         fix 2d all enforce2d

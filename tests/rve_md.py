@@ -1,7 +1,9 @@
 """MD of an LJ sphere cube under an rve fix (D, P or S) with a ramped F, shared by the
 parallel and restart tests. Run as a script under mpiexec:
 
-    mpiexec -n 2 python rve_md.py KIND OUT.json WORKDIR
+    mpiexec -n 2 python rve_md.py KIND OUT.json WORKDIR [ENFORCE]
+
+ENFORCE is penalty (default) or exact.
 """
 
 import json
@@ -21,11 +23,12 @@ FIXES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 PENALTY = {"D": "80 4", "P": "80 4", "S": "10"}
 
 
-def fixes(lmp, frame, kind):
+def fixes(lmp, frame, kind, enforce="penalty"):
+    how = f"penalty {PENALTY[kind]}" if enforce == "penalty" else "enforce exact"
     lmp.commands_string(f"""
         variable f11 equal 1.0-0.02*step/{CHUNK * NCHUNK}
         variable f12 equal 0.01*step/{CHUNK * NCHUNK}
-        fix D all {FIXES[kind]} frame {frame} F v_f11 v_f12 0 0 1 0 0 0 1 penalty {PENALTY[kind]} inertia yes
+        fix D all {FIXES[kind]} frame {frame} F v_f11 v_f12 0 0 1 0 0 0 1 {how} inertia yes
         fix_modify D energy yes
         fix nve all nve/sphere
         neighbor 0.3 bin
@@ -33,7 +36,7 @@ def fixes(lmp, frame, kind):
     """)
 
 
-def setup(lmp, workdir, kind):
+def setup(lmp, workdir, kind, enforce="penalty"):
     lj_cube(lmp, cells=3, style="sphere")
     frame = Path(workdir) / "rve.frame"
     fcc_box_frame(lmp, frame, LJ_FCC_A)
@@ -45,7 +48,7 @@ def setup(lmp, workdir, kind):
         variable wz atom 2.0*sin(5.0*z+x+1.0)
         set group all omega v_wx v_wy v_wz
     """)
-    fixes(lmp, frame, kind)
+    fixes(lmp, frame, kind, enforce)
     return frame
 
 
@@ -68,12 +71,12 @@ def write_rows(lmp, rows, out):
         Path(out).write_text(json.dumps({"ranks": lmp.extract_setting("world_size"), "rows": rows}))
 
 
-def main(kind, out, workdir):
+def main(kind, out, workdir, enforce="penalty"):
     lmp = rvelab.lammps_instance()
-    setup(lmp, workdir, kind)
+    setup(lmp, workdir, kind, enforce)
     write_rows(lmp, run_chunks(lmp, NCHUNK), out)
     lmp.close()
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2], sys.argv[3])
+    main(*sys.argv[1:5])

@@ -203,6 +203,16 @@ CASES = [
      r"\[constraints\] penalty_D = \[1000000000000\.0\]: eps_f = 1e\+12 is too stiff for the time step 0\.002"),
     ("penalty-S-too-stiff-frame", LJ, [('run = ["D"]', 'run = ["S"]\npenalty_S = [1e9]')], {"areas": True},
      r"\[constraints\] penalty_S = .* too stiff for the time step 0\.005: the traction mode of \[build\] frame"),
+    # exact enforcement and counted once
+    ("exact-with-penalty", G3, [('run = ["D", "P", "S"]', 'run = ["D", "P", "S"]\nenforce = "exact"\npenalty_P = [10.0]')],
+     {}, r"\[constraints\] penalty_P: enforce = \"exact\" imposes the constraints without a penalty"),
+    ("enforce-word", G3, [('run = ["D", "P", "S"]', 'run = ["D", "P", "S"]\nenforce = "strict"')], {},
+     r"\[constraints\] enforce must be penalty or exact, got 'strict'"),
+    ("counted-once-with-S", G3, [('run = ["D", "P", "S"]', 'run = ["D", "P", "S"]\nenforce = "exact"\n'
+                                 'counted_once = "on"')], {},
+     r"counted_once = \"on\" is exact only under D and exact P .*: S lets the copies move on their own"),
+    ("counted-once-penalty-P", G3, [('run = ["D", "P", "S"]', 'run = ["P"]\ncounted_once = "on"')], {},
+     r"counted_once = \"on\" .*: penalty P does not keep the copies the translates of their originals"),
     ("S-without-areas", LJ, [('run = ["D"]', 'run = ["S"]')], {},
      r"\[constraints\] run: S needs the area vectors of the frame atoms, but \[build\] frame .* has none"),
     ("P-without-links", LJ, [('run = ["D"]', 'run = ["P"]')], {},

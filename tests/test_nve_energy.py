@@ -41,3 +41,39 @@ def test_total_energy_drift_is_below_a_millionth_over_ten_thousand_steps(lmp, tm
     assert abs(drift) / abs(energies[0]) < 1e-6
     # the penalty energy takes part in the exchange: it changes by far more than the drift
     assert np.ptp(penalty) > 100 * abs(drift)
+
+
+def exact_drift(lmp, tmp_path, kind, seed=11):
+    """Total-energy change over 10^4 steps (mean of the last against the second 10^3, relative)
+    under exact enforcement (kind None: no constraint, the free crystal)."""
+    lj_cube(lmp, cells=3, style="sphere", pair="lj/smooth/linear 2.5")
+    lmp.command("minimize 0 1e-12 10000 100000")
+    fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A)
+    if kind is not None:
+        style, *extra = STYLES[kind].split()
+        lmp.command(f"fix C all {style} frame {tmp_path / 'rve.frame'} F 0.98 0.01 0 0 1 0 0 0 1.01 "
+                    f"{' '.join(extra)} enforce exact")
+    lmp.commands_string(f"""
+        timestep 0.002
+        velocity all create 0.2 {seed} mom yes rot yes
+        fix I all nve/sphere
+        compute er all erotate/sphere
+        variable E equal pe+ke+c_er
+        thermo_modify norm no
+        run 0 post no
+    """)
+    energies = []
+    for _ in range(1000):
+        lmp.command("run 10 pre no post no")
+        energies.append(lmp.extract_variable("E"))
+    e = np.array(energies) / abs(energies[0])
+    return abs(e[-100:].mean() - e[100:200].mean())
+
+
+def test_exact_D_and_P_conserve_energy_as_well_as_the_free_crystal(lmp_factory, tmp_path):
+    """No penalty energy to exchange: D and P drift no more than the unconstrained cluster.
+    S, its frame loose but its mean held under load, drifts more (doc/exact_constraints.md)."""
+    free = exact_drift(lmp_factory(), tmp_path, None)
+    for kind in ("D", "P"):
+        assert exact_drift(lmp_factory(), tmp_path, kind) <= free
+    assert exact_drift(lmp_factory(), tmp_path, "S") < 1e-6

@@ -14,40 +14,45 @@ from systems import fcc_box_frame, lj_islands
 HERE = Path(__file__).resolve().parent
 
 
-def run_ranks(n, tmp_path, kind):
+def run_ranks(n, tmp_path, kind, enforce="penalty"):
     out = tmp_path / f"ranks{n}.json"
     work = tmp_path / f"work{n}"
     work.mkdir()
-    return mpi_rows(HERE / "rve_md.py", n, [kind, out, work], out)
+    return mpi_rows(HERE / "rve_md.py", n, [kind, out, work, enforce], out)
 
 
 def assert_same(rows_a, rows_b, tol):
     assert_same_rows(rows_a, rows_b, tol, min_scale=0.01)
 
 
+ENFORCE = ["penalty", "exact"]
+
+
+@pytest.mark.parametrize("enforce", ENFORCE)
 @pytest.mark.parametrize("kind", ["D", "P", "S"])
-def test_one_and_two_ranks_agree(tmp_path, kind):
-    one = run_ranks(1, tmp_path, kind)
-    two = run_ranks(2, tmp_path, kind)
+def test_one_and_two_ranks_agree(tmp_path, kind, enforce):
+    one = run_ranks(1, tmp_path, kind, enforce)
+    two = run_ranks(2, tmp_path, kind, enforce)
     assert_same(one, two, 1e-9)
 
 
+@pytest.mark.parametrize("enforce", ENFORCE)
 @pytest.mark.parametrize("kind", ["D", "P", "S"])
-def test_restart_split_equals_unsplit_run(tmp_path, kind):
+def test_restart_split_equals_unsplit_run(tmp_path, kind, enforce):
     lmp = rvelab.lammps_instance()
-    rve_md.setup(lmp, tmp_path, kind)
+    rve_md.setup(lmp, tmp_path, kind, enforce)
     whole = rve_md.run_chunks(lmp, rve_md.NCHUNK)
     lmp.close()
 
     lmp = rvelab.lammps_instance()
-    frame = rve_md.setup(lmp, tmp_path, kind)
+    frame = rve_md.setup(lmp, tmp_path, kind, enforce)
     first = rve_md.run_chunks(lmp, 2)
     lmp.command(f"write_restart {tmp_path / 'split.restart'}")
     lmp.close()
 
     lmp = rvelab.lammps_instance()
     lmp.command(f"read_restart {tmp_path / 'split.restart'}")
-    rve_md.fixes(lmp, frame, kind)
+    rve_md.fixes(lmp, frame, kind, enforce)
     second = rve_md.run_chunks(lmp, 2)
     lmp.close()
     assert_same(whole, first + second, 1e-10)

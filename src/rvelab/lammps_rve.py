@@ -130,6 +130,10 @@ class LammpsRVE(OwnsLammps):
         (:func:`rvelab.builders.surface.rereferenced`) into ``reference_frame``.
     reference_frame : path, optional
         Where the re-referenced frame goes (default: next to ``frame``).
+    counted_once : path or list of str, optional
+        The builder's ``counted_once.lammps`` (or its commands): the neighbour lists leave out
+        the pairs a periodic cut holds twice (:mod:`rvelab.builders.counted_once`; exact under D
+        and exact P, not under S). Given again with a restart (LAMMPS does not store them).
     fix_id : str
         ID of the constraint fix.
     penalty_energy : bool
@@ -146,7 +150,8 @@ class LammpsRVE(OwnsLammps):
 
     def __init__(self, constraint, frame, *, data=None, restart=None, units="lj", granular=False,
                  interactions=(), timestep=None, neighbor=None, penalty=(), fix_options="", relax_free=None,
-                 reference_frame=None, fix_id="C", penalty_energy=True, threads=1, comm=None, log=None, where=None):
+                 reference_frame=None, fix_id="C", penalty_energy=True, threads=1, comm=None, log=None, where=None,
+                 counted_once=None):
         if constraint not in STYLES:
             raise SetupError(f"LammpsRVE: constraint must be one of D, P, S, got {constraint!r}")
         if (data is None) == (restart is None):
@@ -160,6 +165,10 @@ class LammpsRVE(OwnsLammps):
         self.lmp = lammps_instance(threads=threads, comm=comm, log=log)
         try:
             self._setup(data, restart, units, interactions, timestep, neighbor, relax_free, reference_frame)
+            if counted_once is not None:
+                lines = counted_once if not isinstance(counted_once, (str, Path)) else [
+                    ln for ln in Path(counted_once).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+                self.command(list(lines), where=f"{self.where}, counted-once exclusions")
             fix = f"fix {fix_id} all {STYLES[constraint]} frame {self.frame}"
             if len(penalty):
                 fix += " penalty " + " ".join(repr(float(v)) for v in penalty)
@@ -341,7 +350,7 @@ class LammpsRVE(OwnsLammps):
         o = self.outputs()
         return RVEOutputs(sigma=o.sigma[rve], P=o.P[rve], volume=float(o.volume[rve]),
                           residual=float(o.residual[rve]), rotation=float(o.rotation[rve]),
-                          energy=float(o.energy[rve]))
+                          energy=float(o.energy[rve]), multiplier=o.multiplier[rve])
 
     def get_property(self, name, rve=0):
         """One of :attr:`implemented_properties` (stresses in force/area); energies are of the instance."""

@@ -1,7 +1,7 @@
 """F in and outputs out for all RVEs of one rve fix, one call each.
 
 An FE² step sets K deformation gradients and reads K stresses. Doing that
-with ``fix_modify`` and ``extract_fix`` costs K commands and 22 K calls;
+with ``fix_modify`` and ``extract_fix`` costs K commands and 31 K calls;
 here each direction is a single call into the plugin (``rve_library.cpp``),
 which copies numpy arrays straight into and out of the fix. A new F takes
 effect at the start of the next ``run`` or ``minimize`` (with ``remap yes``
@@ -80,7 +80,7 @@ def set_F(lmp, fix_id, F, first=0):
 
 
 def output_array(lmp, fix_id):
-    """(K, 22) array of the outputs of every RVE (columns as in :mod:`rvelab.outputs`)."""
+    """(K, 31) array of the outputs of every RVE (columns as in :mod:`rvelab.outputs`)."""
     out = np.empty((rve_count(lmp, fix_id), NOUT))
     _check(_plugin().rvelab_fix_outputs(lmp.lmp, fix_id.encode(), out), f"outputs(fix {fix_id})")
     return out

@@ -3,7 +3,10 @@
 The fix's global vector (RVE 1) and global array (one row per RVE) hold,
 0-based: 0-8 Cauchy stress sigma (row-major), 9-17 first Piola-Kirchhoff
 stress P, 18 current volume |v|, 19 largest position residual, 20 largest
-frame rotation angle (rad), 21 penalty energy. Stresses are force/area in
+frame rotation angle (rad), 21 penalty energy, 22-30 the multiplier Lambda of
+S (row-major; its support forces are a_q = Lambda A_q; zero under D and P).
+Under ``enforce exact`` the penalty energy is zero and the residual round-off.
+Stresses are force/area in
 LAMMPS units; :func:`to_pressure_units` converts them. Everything else reads
 them by name (:class:`RVEOutputs`, :data:`COLUMNS`); the library calls that
 fetch them are in :mod:`rvelab.library`.
@@ -13,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-OSIGMA, OPK1, OVOL, ORESID, OROT, OENERGY, NOUT = 0, 9, 18, 19, 20, 21, 22
+OSIGMA, OPK1, OVOL, ORESID, OROT, OENERGY, OLAMBDA, NOUT = 0, 9, 18, 19, 20, 21, 22, 31
 
 
 #: the named outputs and their columns: (first column, shape of one RVE's value)
@@ -24,6 +27,7 @@ COLUMNS = {
     "residual": (ORESID, ()),
     "rotation": (OROT, ()),
     "penalty_energy": (OENERGY, ()),
+    "multiplier": (OLAMBDA, (3, 3)),
 }
 
 
@@ -41,6 +45,7 @@ class RVEOutputs:
     residual: float  # largest constraint position residual
     rotation: float  # largest frame rotation angle from its target, rad
     energy: float  # penalty energy
+    multiplier: np.ndarray = None  # (3, 3) or (K, 3, 3) Lambda of S (a_q = Lambda A_q), zero for D and P
 
     @classmethod
     def from_row(cls, row):
@@ -49,7 +54,7 @@ class RVEOutputs:
 
     @classmethod
     def from_array(cls, rows, single=False):
-        """The outputs of K RVEs from the fix's (K, 22) array; ``single``: drop the axis K (K = 1)."""
+        """The outputs of K RVEs from the fix's (K, 31) array; ``single``: drop the axis K (K = 1)."""
         rows = np.asarray(rows, dtype=float)
         k = rows.shape[0]
         named = {}

@@ -88,6 +88,8 @@ SCHEMA = {
         "penalty_S": (list, []),
         "rotate_D": (str, "fixed"),
         "inertia": (bool, False),
+        "enforce": (str, "penalty"),  # penalty (the thesis) | exact (projection, doc/exact_constraints.md)
+        "counted_once": (str, "auto"),  # auto | on | off: leave out the pairs a periodic cut holds twice
     },
     "load": {
         "path": (str, REQUIRED),  # compression_shear | triaxial_shear | sawtooth | proportional | table
@@ -225,6 +227,8 @@ RULES = {
         "penalty_S": numbers((1,), gt=0, allowed="[eps_f] with eps_f > 0 (S has no rotation penalty)"),
         "rotate_D": choice("fixed", "macro", "free"),
         "inertia": Rule(lambda v: True, "true or false"),
+        "enforce": choice("penalty", "exact"),
+        "counted_once": choice("auto", "on", "off"),
     },
     "load": {
         "path": choice("compression_shear", "triaxial_shear", "sawtooth", "proportional", "table"),
@@ -435,6 +439,7 @@ def _check_values(s, path):
         _fail(path, f"[constraints] run must list distinct constraints among D, P, S, got {runs}")
     if s["constraints"]["rotate_D"] not in ("fixed", "macro", "free"):
         _fail(path, f"[constraints] rotate_D must be fixed, macro or free, got {s['constraints']['rotate_D']!r}")
+    _check_enforcement(s, path)
     b = s["build"]
     if not (b["setup"] or b["builder"] or b["data"]):
         _fail(path, "[build] needs 'setup' (a thesis setup), 'builder', or 'data' + 'frame'")
@@ -484,6 +489,49 @@ def _check_values(s, path):
     if s["load"]["path"] not in ("compression_shear", "triaxial_shear", "sawtooth", "proportional", "table"):
         _fail(path, f"[load] path must be compression_shear, triaxial_shear, sawtooth, proportional or table, "
                     f"got {s['load']['path']!r}")
+
+
+def pairwise(scene):
+    """Do the scene's interactions act pair by pair (contacts, lj/cut, morse; not an EAM)?"""
+    if scene["scene"]["kind"] == "granular":
+        return True
+    p = scene["potential"]
+    return p["style"] in ("lj/cut", "morse") and not p["analytic"]
+
+
+def _check_enforcement(s, path):
+    """enforce exact takes no penalty; counted_once on only where the rule is exact."""
+    c = s["constraints"]
+    if c["enforce"] == "exact":
+        given = [f"penalty_{k}" for k in "DPS" if c[f"penalty_{k}"]]
+        if given:
+            _fail(path, f"[constraints] {', '.join(given)}: enforce = \"exact\" imposes the constraints "
+                        "without a penalty; drop the penalty or use enforce = \"penalty\"")
+    if c["counted_once"] != "on":
+        return
+    why = []
+    if "S" in c["run"]:
+        why.append("S lets the copies move on their own, and the bounds D >= P >= S need the same "
+                   "interactions for all three")
+    if "P" in c["run"] and c["enforce"] != "exact":
+        why.append("penalty P does not keep the copies the translates of their originals")
+    if not pairwise(s):
+        why.append(f"{s['potential']['style']} is many-body: a copy's density would lose the excluded neighbours")
+    if s["build"]["shape"] == "circle":
+        why.append("a circular RVE is no periodic cut and has no copies")
+    if why:
+        _fail(path, "[constraints] counted_once = \"on\" is exact only under D and exact P with pair "
+                    "interactions on a periodic cut: " + "; ".join(why) + " (use \"auto\" or \"off\")")
+
+
+def counted_once(scene):
+    """Does the scene leave out the duplicated pairs? ``auto``: where exact (D and exact P, pair
+    interactions, no S among the constraints so that all see the same interactions)."""
+    c = scene["constraints"]
+    if c["counted_once"] != "auto":
+        return c["counted_once"] == "on"
+    return (c["enforce"] == "exact" and "S" not in c["run"] and pairwise(scene)
+            and scene["build"]["shape"] != "circle")
 
 
 def _check_gravity(s, path):

@@ -9,11 +9,13 @@
 """
 
 import json
+from pathlib import Path
 
 import numpy as np
 
 from rvelab.errors import SetupError
 from rvelab.lammps_rve import LammpsRVE
+from rvelab.scene import counted_once
 
 #: the constraint fix's ID in a scene's instance
 FIX = "C"
@@ -91,6 +93,20 @@ def surface_interactions(scene, data, frame, where):
     return [f"pair_style {style}", f"pair_coeff * * {path} {symbol} {symbol}_s"], k
 
 
+def counted_once_file(scene, frame):
+    """The builder's exclusions next to the RVE's frame file (rvelab.builders.counted_once)."""
+    from rvelab.builders.write import COUNTED_ONCE_NAME
+
+    path = Path(frame).parent / COUNTED_ONCE_NAME
+    if not path.is_file():
+        summary = Path(frame).parent / "summary.json"
+        why = json.loads(summary.read_text()).get("counted_once", "") if summary.is_file() else ""
+        raise SetupError(f"scene {scene.path}: [constraints] counted_once needs {path}, the pairs the periodic cut "
+                         "holds twice, which rvelab's builders write next to rve.frame; this RVE has none ("
+                         + (why or "not a periodic cut, or files from elsewhere") + "): set counted_once = \"off\"")
+    return path
+
+
 def restart_file(work, c, k):
     """The restart file of constraint ``c`` after load step ``k``."""
     return work / f"{c}-{k}.restart"
@@ -115,6 +131,8 @@ def scene_rve(scene, c, data, frame, work, done=0):
         options.append(f"rotate {cons['rotate_D']}")
     if cons["inertia"]:
         options.append("inertia yes")
+    if cons["enforce"] != "penalty":
+        options.append(f"enforce {cons['enforce']}")
     if granular:
         interactions = lambda lmp: contact_commands(scene["contact"], scene.path, _mean_radius(lmp))  # noqa: E731
     elif surface_density(scene):
@@ -128,7 +146,8 @@ def scene_rve(scene, c, data, frame, work, done=0):
                     data=None if done else data, restart=restart_file(work, c, done - 1) if done else None,
                     units=sc["units"], granular=granular, interactions=interactions, timestep=sc["timestep"],
                     penalty=cons[f"penalty_{c}"], fix_options=" ".join(options), relax_free=relax_free,
-                    reference_frame=reference, fix_id=FIX, threads=sc["threads"], where=f"scene {scene.name}, {c}")
+                    reference_frame=reference, fix_id=FIX, threads=sc["threads"], where=f"scene {scene.name}, {c}",
+                    counted_once=counted_once_file(scene, frame) if counted_once(scene) else None)
     if cons[f"penalty_{c}"]:
         _check_penalty(rve, scene, c)
     tail = []

@@ -87,7 +87,7 @@ class RVE:
         write_data(self if mass is None else replace(self, mass=float(mass)), path, comment=comment)
 
     def write(self, out):
-        """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``."""
+        """Write ``rve.data``, ``rve.frame``, ``summary.json`` (and ``counted_once.lammps``) into ``out``."""
         from rvelab.builders.write import write_rve
 
         return write_rve(self, out)

@@ -12,6 +12,7 @@ import numpy as np
 from rvelab.errors import SetupError
 
 DATA_NAME, FRAME_NAME, SUMMARY_NAME = "rve.data", "rve.frame", "summary.json"
+COUNTED_ONCE_NAME = "counted_once.lammps"  # the exclusions of :mod:`rvelab.builders.counted_once`
 
 
 def _f(v):
@@ -99,8 +100,27 @@ def summary(rve):
     return out
 
 
+def _write_counted_once(rve, out, s):
+    """``counted_once.lammps`` of a periodic cut, named in the summary; for an RVE whose links are
+    no cell translates the summary says why there is none."""
+    from rvelab.builders.counted_once import rve_exclusions
+
+    (out / COUNTED_ONCE_NAME).unlink(missing_ok=True)
+    if rve.cell is None or not len(rve.frame.links):
+        return
+    try:
+        lines = rve_exclusions(rve)
+    except SetupError as exc:
+        s["counted_once"] = f"none: {exc}"
+        return
+    (out / COUNTED_ONCE_NAME).write_text(
+        "\n".join(["# rvelab: each physical pair once (rvelab.builders.counted_once)"] + lines) + "\n")
+    s["files"]["counted_once"] = COUNTED_ONCE_NAME
+
+
 def write_rve(rve, out):
-    """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``.
+    """Write ``rve.data``, ``rve.frame`` and ``summary.json`` into directory ``out``, and for a
+    periodic cut ``counted_once.lammps`` (the pairs it holds twice, :mod:`rvelab.builders.counted_once`).
 
     Returns
     -------
@@ -115,6 +135,7 @@ def write_rve(rve, out):
     write_data(rve, out / DATA_NAME)
     rve.frame.write(out / FRAME_NAME)
     s = summary(rve)
+    _write_counted_once(rve, out, s)
     with open(out / SUMMARY_NAME, "w") as fh:
         json.dump(s, fh, indent=2, sort_keys=False)
         fh.write("\n")

@@ -205,7 +205,7 @@ class RVEFarm:
     def outputs(self):
         """:class:`RVEOutputs` of every RVE (leading axis K), on all ranks."""
         mine = {g: rve.outputs() for g, rve in self.instances.items()}
-        names = ("sigma", "P", "volume", "residual", "rotation", "energy")
+        names = ("sigma", "P", "volume", "residual", "rotation", "energy", "multiplier")
         out = {}
         for part in self.comm.allgather(mine):
             for g, o in part.items():

@@ -89,6 +89,11 @@ class CrystalRVE:
     surface_density : bool
         The thesis's surface-density correction (8.21-8.22): the frame atoms become the surface
         element of an ``eam/fs`` table (:mod:`rvelab.potentials.surface`; EAM materials only).
+    enforce : str
+        ``"penalty"`` (the thesis) or ``"exact"`` (projection, no penalty: doc/exact_constraints.md).
+    counted_once : bool
+        Leave out of the neighbour lists the pairs the closed cube holds twice (its + faces'
+        in-face pairs, :mod:`rvelab.builders.counted_once`).
 
     Examples
     --------
@@ -98,12 +103,16 @@ class CrystalRVE:
     """
 
     def __init__(self, n, kind, material=CU_MISHIN, a=None, penalty=None, ftol=1e-8, maxiter=100000,
-                 workdir=None, threads=1, extra="", log=None, surface_density=False):
+                 workdir=None, threads=1, extra="", log=None, surface_density=False, enforce="penalty",
+                 counted_once=False):
         if kind not in STYLES:
             raise SetupError(f"CrystalRVE: kind must be one of {sorted(STYLES)}, got {kind!r}")
         self.n, self.kind, self.material = int(n), kind, material
         self.a = float(material.a0 if a is None else a)
-        self.penalty = PENALTY[kind] if penalty is None else float(penalty)
+        if enforce not in ("penalty", "exact"):
+            raise SetupError(f"CrystalRVE: enforce must be penalty or exact, got {enforce!r}")
+        self.enforce = enforce
+        self.penalty = None if enforce == "exact" else PENALTY[kind] if penalty is None else float(penalty)
         self.ftol, self.maxiter = float(ftol), int(maxiter)
         self.rve = fcc_cube(self.n, self.a, mass=material.mass)
         self.workdir = Path(workdir or tempfile.mkdtemp(prefix=f"rvelab-{kind}{n}-"))
@@ -130,8 +139,10 @@ class CrystalRVE:
         self._core = np.all((X > lo + 1.01 * self.a) & (X < hi - 1.01 * self.a), axis=1)
         self.sim = LammpsRVE(kind, self.workdir / "rve.frame", data=self.workdir / "rve.data", units="metal",
                              interactions=interactions, timestep=1e-5, neighbor=1.0,
-                             penalty=[self.penalty], fix_options=extra, threads=threads, log=log,
-                             where=f"CrystalRVE({self.n}, {kind})")
+                             penalty=[] if self.penalty is None else [self.penalty],
+                             fix_options=f"{extra} enforce {enforce}".strip(), threads=threads, log=log,
+                             where=f"CrystalRVE({self.n}, {kind})",
+                             counted_once=self.workdir / "counted_once.lammps" if counted_once else None)
         self.sim.command(["thermo_style custom step pe fnorm f_C", "min_style cg",
                           "min_modify dmax 0.05 line quadratic"])
         self._x_ref = None

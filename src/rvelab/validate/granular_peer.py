@@ -91,6 +91,8 @@ tangential_damping = 1.0
 
 [constraints]
 run = ["P"]
+enforce = "{enforce}"
+counted_once = "{counted_once}"
 
 [load]
 path = "compression_shear"
@@ -245,39 +247,56 @@ class ContactVirial:
         return raw, weighted, m
 
 
-def load_scene_text(n, seed, work):
+def load_scene_text(n, seed, work, enforce="penalty", counted_once="off"):
     from rvelab.scene import validate
 
-    text = SCENE.format(n=n, seed=seed, phi=PACKING_FRACTION, work=work)
+    text = SCENE.format(n=n, seed=seed, phi=PACKING_FRACTION, work=work, enforce=enforce,
+                        counted_once=counted_once)
     return validate(tomllib.loads(text), Path(work) / "peer.toml", text)
 
 
-def run_case(n, seed, workdir=None, log=None):
-    """Both sides along the scene's path; returns a dict of per-step arrays and timings.
-
-    ``workdir`` keeps the RVE, the box's data file and the scene (default: a
-    temporary directory, removed afterwards).
-    """
-    if workdir is None:
-        with tempfile.TemporaryDirectory(prefix=f"rvelab-peer-{n}-") as tmp:
-            return run_case(n, seed, tmp, log)
+def build_case(n, seed, work):
+    """The packing and its P-RVE (written into ``work``), and the build time."""
     from rvelab.build import granular_rve, periodic_packing
-    from rvelab.load_steps import load_step
-    from rvelab.scene_rve import scene_rve
 
-    work = Path(workdir)
+    work = Path(work)
     work.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     packing = periodic_packing(n, RADII, PACKING_FRACTION, dimension=3, seed=seed)
     rve = granular_rve(packing)
     rve.write(work)
-    t_build = time.perf_counter() - t0
-    scene = load_scene_text(n, seed, work)
-    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
-    out = {"n": n, "seed": seed, "path": path, "rve_particles": rve.natoms, "frame": len(rve.frame.tags),
-           "build_s": t_build}
+    return packing, rve, time.perf_counter() - t0
 
-    # rvelab: the driver's own instance and load step (fix rve/periodic)
+
+def run_case(n, seed, workdir=None, log=None, enforce="penalty", counted_once="off"):
+    """Both sides along the scene's path; returns a dict of per-step arrays and timings.
+
+    ``workdir`` keeps the RVE, the box's data file and the scene (default: a
+    temporary directory, removed afterwards). ``enforce`` and ``counted_once``
+    go to the P-RVE's ``[constraints]``.
+    """
+    if workdir is None:
+        with tempfile.TemporaryDirectory(prefix=f"rvelab-peer-{n}-") as tmp:
+            return run_case(n, seed, tmp, log, enforce, counted_once)
+    work = Path(workdir)
+    packing, rve, t_build = build_case(n, seed, work)
+    scene = load_scene_text(n, seed, work, enforce, counted_once)
+    out = {"n": n, "seed": seed, "rve_particles": rve.natoms, "frame": len(rve.frame.tags), "build_s": t_build}
+    out.update(rve_side(scene, packing, rve, work))
+    out.update(box_side(scene, packing, work))
+    if log:
+        log(f"  granular peer n={n} seed={seed}: build {t_build:.1f} s, P-RVE {out['rve_s']:.1f} s, "
+            f"periodic box {out['box_s']:.1f} s")
+    return out
+
+
+def rve_side(scene, packing, rve, work):
+    """The P-RVE along the scene's path: the driver's own instance and load step (fix rve/periodic)."""
+    from rvelab.load_steps import load_step
+    from rvelab.scene_rve import scene_rve
+
+    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
+    out = {"path": path}
     t0 = time.perf_counter()
     sim = scene_rve(scene, "P", work / "rve.data", work / "rve.frame", work)
     losses = 0
@@ -302,8 +321,13 @@ def run_case(n, seed, workdir=None, log=None):
     out.update(rve_sigma=np.array(sig), rve_virial=np.array(raw), rve_weighted=np.array(weighted),
                multiplicity=np.array(mult), rve_steps=np.array(steps), rve_s=time.perf_counter() - t0,
                contact_loss_warnings=losses)
+    return out
 
-    # the peer: the periodic box under fix deform
+
+def box_side(scene, packing, work):
+    """The peer along the scene's path: the packing's periodic box under fix deform."""
+    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
+    out = {}
     t0 = time.perf_counter()
     box_sigma, box_steps = [], []
     with PeriodicPackingBox(packing, scene, work) as box:
@@ -312,9 +336,6 @@ def run_case(n, seed, workdir=None, log=None):
             box_sigma.append(box.stress())
             box_steps.append(r.steps)
     out.update(box_sigma=np.array(box_sigma), box_steps=np.array(box_steps), box_s=time.perf_counter() - t0)
-    if log:
-        log(f"  granular peer n={n} seed={seed}: build {t_build:.1f} s, P-RVE {out['rve_s']:.1f} s, "
-            f"periodic box {out['box_s']:.1f} s")
     return out
 
 

@@ -25,6 +25,9 @@ tables and plots) and ``rvelab validate --quick`` (a small part of each, table 6
   stability guard reports for that eps, the time step used (omega dt = 0.5,
   never above the scene's) and the wall time of the load path; the
   reference is the stiffest penalty.
+* :func:`exact_relaxations` - the same relaxations under ``enforce exact``
+  (no penalty, so no penalty mode limits the time step), at a series of
+  time steps up to where the crystal itself stops converging.
 
 Stresses: MD in GPa, granular in LAMMPS lj units; errors are relative to the
 largest stress component of the reference along the path unless stated.
@@ -181,11 +184,12 @@ def _toml_value(v):
     return repr(float(v)) if isinstance(v, float) else (f'"{v}"' if isinstance(v, str) else str(v))
 
 
-def granular_scene(rve, kind, relax, timestep=2e-3, penalty=None, name="runtime"):
+def granular_scene(rve, kind, relax, timestep=2e-3, penalty=None, name="runtime", enforce="penalty"):
     from rvelab.scene import validate
 
     relax_text = "\n".join(f"{k} = {_toml_value(v)}" for k, v in relax.items())
     pen = f"penalty_{kind} = [{', '.join(repr(float(e)) for e in penalty)}]" if penalty is not None else ""
+    pen += f'\nenforce = "{enforce}"\ncounted_once = "off"'
     text = GRANULAR_SCENE.format(name=name, timestep=float(timestep), rve=rve, kind=kind, penalty=pen,
                                  relax=relax_text)
     return validate(tomllib.loads(text), Path(rve) / f"{name}.toml", text)
@@ -267,7 +271,7 @@ class PenaltyRVE:
     time step, which the penalty limits. ``eps=None`` leaves the fix's default.
     """
 
-    def __init__(self, kind, workdir, n=4, eps=None, timestep=0.002, alpha=20.0):
+    def __init__(self, kind, workdir, n=4, eps=None, timestep=0.002, alpha=20.0, enforce="penalty"):
         from rvelab.build import fcc_cube
         from rvelab.lammps_rve import LammpsRVE
         from rvelab.validate.materials import CU_MISHIN
@@ -278,7 +282,8 @@ class PenaltyRVE:
         self.kind = kind
         self.rve = LammpsRVE(kind, work / "rve.frame", data=work / "rve.data", units="metal",
                              interactions=CU_MISHIN.pair_commands().splitlines(), timestep=timestep,
-                             neighbor=1.0, penalty=[] if eps is None else [eps], where=f"penalty study {kind}")
+                             neighbor=1.0, penalty=[] if eps is None else [eps], where=f"penalty study {kind}",
+                             fix_options="enforce exact" if enforce == "exact" else "")
         self.rve.command(["thermo_style custom step pe fnorm", f"fix R all rve/relax alpha {float(alpha)!r}"])
         self.lmp = self.rve.lmp
 
@@ -311,12 +316,20 @@ class PenaltyRVE:
 PENALTY_F = np.diag([1.01, 1.0, 1.0])
 
 
-def _relax_pair(kind, work, n, eps, dt, ftol, timestep):
+def _relax_pair(kind, work, n, eps, dt, ftol, timestep, enforce="penalty"):
     """Relax at F = I and at PENALTY_F with penalty eps and time step dt; returns the two results."""
-    rve = PenaltyRVE(kind, work, n, eps=eps, timestep=timestep)
+    rve = PenaltyRVE(kind, work, n, eps=eps, timestep=timestep, enforce=enforce)
     try:
         rve.rve.command(f"timestep {float(dt)!r}")
         return rve.relax(np.eye(3), ftol), rve.relax(PENALTY_F, ftol)
+    finally:
+        rve.close()
+
+
+def _cg_reference(rve):
+    """The relaxations of ``rve`` (a :class:`PenaltyRVE`, closed afterwards) at F = I and PENALTY_F by CG."""
+    try:
+        return rve.relax(np.eye(3), ftol=1e-8, minimize=True), rve.relax(PENALTY_F, ftol=1e-8, minimize=True)
     finally:
         rve.close()
 
@@ -338,8 +351,9 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
     times the default penalty.
 
     Returns ``{kind: {"factor", "eps", "dt_max", "dt", "residual", "error", "wall", "steps",
-    "converged", "dt_edge", "wall_edge", "steps_edge", "error_edge": lists, "default": eps,
-    "reference": {...}}}`` (wall in s for both relaxations).
+    "converged", "dt_edge", "wall_edge", "steps_edge", "error_edge", "change", "change_edge": lists,
+    "default": eps, "reference": {...}}}`` (wall in s for both relaxations; ``change`` the stress
+    change sigma(F) - sigma(I) of each run, eV/Å^3).
     """
     work = Path(workdir or tempfile.mkdtemp(prefix="rvelab-penalty-"))
     out = {}
@@ -349,19 +363,14 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
             eps0 = largest_stable(probe.rve, timestep)[0] / 16.0
         finally:
             probe.close()
-        ref = PenaltyRVE(kind, work, n, eps=reference_factor * eps0, timestep=timestep)
-        try:
-            s0 = ref.relax(np.eye(3), ftol=1e-8, minimize=True)
-            s1 = ref.relax(PENALTY_F, ftol=1e-8, minimize=True)
-        finally:
-            ref.close()
+        s0, s1 = _cg_reference(PenaltyRVE(kind, work, n, eps=reference_factor * eps0, timestep=timestep))
         d_ref = s1[0] - s0[0]
 
         def error(pair):
             return float(np.abs((pair[1][0] - pair[0][0]) - d_ref).max() / np.abs(d_ref).max())
 
         keys = ("factor", "eps", "dt_max", "dt", "residual", "error", "wall", "steps", "converged",
-                "dt_edge", "wall_edge", "steps_edge", "error_edge")
+                "dt_edge", "wall_edge", "steps_edge", "error_edge", "change", "change_edge")
         rows = {k: [] for k in keys}
         for f in factors:
             eps = f * eps0
@@ -376,7 +385,8 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
             fast = _relax_pair(kind, work, n, eps, dt_edge, ftol, timestep) if edge and dt_edge > dt else safe
             values = (f, eps, dt_max, dt, safe[1][1], error(safe), safe[0][3] + safe[1][3], safe[0][2] + safe[1][2],
                       safe[0][4] and safe[1][4] and fast[0][4] and fast[1][4], dt_edge if edge else dt,
-                      fast[0][3] + fast[1][3], fast[0][2] + fast[1][2], error(fast))
+                      fast[0][3] + fast[1][3], fast[0][2] + fast[1][2], error(fast),
+                      safe[1][0] - safe[0][0], fast[1][0] - fast[0][0])
             for key, v in zip(keys, values):
                 rows[key].append(v)
         rows["default"] = eps0
@@ -387,6 +397,92 @@ def penalties(kinds=("D", "P", "S"), factors=(1 / 16, 1 / 4, 1.0, 4.0, 16.0, 64.
             log(f"  penalty {kind}: default eps_f {eps0:.4g}; stress errors "
                 + ", ".join(f"{f:g}: {e:.2g}" for f, e in zip(rows["factor"], rows["error"])))
     return out
+
+
+def exact_relaxations(kinds=("D", "P", "S"), timesteps=(0.002, 0.004, 0.006, 0.008), n=3, ftol=1e-6,
+                      workdir=None, log=None):
+    """The penalty study's relaxations under ``enforce exact``, at each time step (ps).
+
+    The reference is conjugate gradients under exact enforcement (no penalty
+    error left). Returns ``{kind: {"dt", "error", "wall", "steps", "converged", "residual", "change":
+    lists, "reference": {"change", "wall", "iterations"}}}``; a run that does not reach ``ftol``
+    within the step cap (the crystal's own dynamics unstable at that dt) is kept with
+    ``converged`` False.
+    """
+    work = Path(workdir or tempfile.mkdtemp(prefix="rvelab-exact-"))
+    out = {}
+    for kind in kinds:
+        s0, s1 = _cg_reference(PenaltyRVE(kind, work, n, enforce="exact"))
+        d_ref = s1[0] - s0[0]
+        rows = {k: [] for k in ("dt", "error", "wall", "steps", "converged", "residual", "change")}
+        for dt in timesteps:
+            pair = _relax_pair(kind, work, n, None, dt, ftol, dt, enforce="exact")
+            change = pair[1][0] - pair[0][0]
+            for key, v in zip(rows, (dt, float(np.abs(change - d_ref).max() / np.abs(d_ref).max()),
+                                     pair[0][3] + pair[1][3], pair[0][2] + pair[1][2], pair[0][4] and pair[1][4],
+                                     pair[1][1], change)):
+                rows[key].append(v)
+        rows["reference"] = {"change": d_ref, "wall": s0[3] + s1[3], "iterations": s0[2] + s1[2]}
+        out[kind] = rows
+        if log:
+            log(f"  exact {kind}: stress errors " + ", ".join(
+                f"dt {d * 1000:g} fs: {e:.2g}{'' if c else ' (not converged)'}"
+                for d, e, c in zip(rows["dt"], rows["error"], rows["converged"])))
+    return out
+
+
+def granular_enforcement(kinds=("D", "P"), factors=(1 / 4, 1.0, 4.0, 16.0, 64.0), timesteps=(2e-3, 3e-3, 4e-3),
+                         tol=1e-6, reference_tol=1e-10, damping="cundall 0.7", workdir=None, log=None):
+    """The granular RVE's path (100 spheres, compression 6 % then shear 6 %) with the penalty against exact.
+
+    Per constraint: the reference is exact enforcement at ``reference_tol``; the penalty runs use
+    ``factor`` times the default (omega dt = 0.5 at the scene's 2e-3), at the time step that keeps
+    omega dt = 0.5 (2e-3 / sqrt(factor) above factor 1); the exact runs use each of ``timesteps``
+    (only the contacts limit it). All relax to ``tol``. Returns ``{kind: {"penalty": {...},
+    "exact": {...}, "reference": {...}}}`` with error along the path, wall, steps, converged.
+    """
+    work = Path(workdir or tempfile.mkdtemp(prefix="rvelab-granular-exact-"))
+    rve = granular_rve(work / "rve")
+    base = {"chunk": 50, "max_steps": 400000, **DAMPINGS[damping]}
+    out = {}
+    for kind in kinds:
+        ref = run_granular(granular_scene(rve, kind, {**base, "tol": float(reference_tol)}, enforce="exact"),
+                           work / f"{kind}-exact-ref.h5")
+        eps0 = _granular_default_penalty(rve, kind, base, work)
+        pen = {k: [] for k in ("factor", "eps", "dt", "error", "wall", "steps", "converged")}
+        for f in factors:
+            dt = 2e-3 / max(1.0, np.sqrt(f))
+            scene = granular_scene(rve, kind, {**base, "tol": float(tol)}, timestep=dt, penalty=[f * eps0])
+            r = run_granular(scene, work / f"{kind}-pen-{f:g}.h5")
+            for key, v in zip(pen, (f, f * eps0, dt, path_error(r["sigma"], ref["sigma"]), r["wall"], r["steps"],
+                                    r["converged"])):
+                pen[key].append(v)
+        ex = {k: [] for k in ("dt", "error", "wall", "steps", "converged")}
+        for dt in timesteps:
+            r = run_granular(granular_scene(rve, kind, {**base, "tol": float(tol)}, timestep=dt, enforce="exact"),
+                             work / f"{kind}-exact-{dt:g}.h5")
+            for key, v in zip(ex, (dt, path_error(r["sigma"], ref["sigma"]), r["wall"], r["steps"], r["converged"])):
+                ex[key].append(v)
+        out[kind] = {"penalty": pen, "exact": ex, "reference": {"wall": ref["wall"], "steps": ref["steps"],
+                                                                  "converged": ref["converged"]}}
+        if log:
+            log(f"  granular {kind}: penalty errors " + ", ".join(f"{f:g}: {e:.2g}" for f, e in
+                                                                 zip(pen["factor"], pen["error"]))
+                + "; exact " + ", ".join(f"dt {d:g}: {e:.2g}" for d, e in zip(ex["dt"], ex["error"])))
+    return out
+
+
+def _granular_default_penalty(rve, kind, relax, work):
+    """The penalty the fix chooses for the granular RVE at the scene's time step (omega dt = 0.5)."""
+    from rvelab.scene_rve import prepare_rve, scene_rve
+
+    scene = granular_scene(rve, kind, {**relax, "tol": 1e-4})
+    data, frame, _ = prepare_rve(scene, work, resume=False)
+    sim = scene_rve(scene, kind, data, frame, work)
+    try:
+        return largest_stable(sim, scene["scene"]["timestep"])[0] / 16.0
+    finally:
+        sim.close()
 
 
 # ---------------------------------------------------------------------------- the quick table

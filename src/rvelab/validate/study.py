@@ -81,7 +81,7 @@ class CrystalStudy:
         return sum(r.wall for by_n in self.results.values() for r in by_n.values())
 
 
-def run_study(material, a0, sizes, cases=None, log=None):
+def run_study(material, a0, sizes, cases=None, log=None, enforce="penalty", counted_once=False):
     """Relax every RVE of ``sizes`` (``{kind: [n, ...]}``) at F = I and at every case.
 
     Parameters
@@ -95,13 +95,15 @@ def run_study(material, a0, sizes, cases=None, log=None):
         Load cases by name (default :data:`LOAD_CASES` and :data:`ELASTIC_STRAINS`).
     log : callable, optional
         Called with one line of progress per RVE.
+    enforce, counted_once :
+        How the constraints are imposed and which pairs count (:class:`CrystalRVE`).
     """
     cases = dict(LOAD_CASES, **ELASTIC_STRAINS) if cases is None else cases
     study = CrystalStudy(material, a0)
     for kind, ns in sizes.items():
         for n in ns:
             t0 = time.perf_counter()
-            with CrystalRVE(n, kind, material=material, a=a0) as rve:
+            with CrystalRVE(n, kind, material=material, a=a0, enforce=enforce, counted_once=counted_once) as rve:
                 res = SizeResult(kind, n, rve.natoms)
                 res.records["I"] = rve.relax(np.eye(3), strict=False)
                 for name, F in cases.items():
