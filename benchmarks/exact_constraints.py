@@ -10,7 +10,7 @@ peer      the granular P-RVE against the packing's periodic box (table 5), 150 s
 eam       Cu (Mishin EAM) Cauchy-Born error of exact D and P against n, with and without the
           rule: what remains of the O(1/n) bias when the shared faces no longer count twice.
 granular  error against run time of the granular RVE (100 spheres, compression then shear, Cundall
-          damping to E_kin/E_kin,max <= 1e-6) under D and P: penalties at omega dt = 0.5 against
+          damping to E_kin/E_kin,max <= 1e-8) under D and P: penalties at omega dt = 0.5 against
           exact at growing time steps; the reference is exact at 1e-10.
 runtime   table 6's penalty study (fcc Cu 3^3 cells, damped relaxation to F11 = 1.01) beside the
           same relaxations under exact enforcement at growing time steps: the largest stable
@@ -161,7 +161,8 @@ def part_runtime(out):
 
 
 def part_granular(out):
-    res = runtime.granular_enforcement(log=print)
+    # a relaxation tolerance tight enough that the relaxation's own error (1e-2 at 1e-6 for P) is below 1e-3
+    res = runtime.granular_enforcement(factors=(1.0, 4.0, 16.0, 64.0, 256.0), tol=1e-8, log=print)
     lines = ["| constraint | enforcement | dt | stress error along the path | wall [s] | relaxation steps |",
              "|---|---|---|---|---|---|"]
     summary = {}

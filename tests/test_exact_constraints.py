@@ -305,3 +305,22 @@ def test_other_minimisers_relax_under_exact_constraints(lmp, tmp_path, kind, sty
     assert out[ORESID] / (LJ_FCC_A if kind == "P" else 1.0) < 1e-12
     reference = -pair_virial(lmp) / out[OVOL]
     assert np.abs(out[:9].reshape(3, 3) - reference.T).max() / np.abs(reference).max() < 1e-6
+
+
+def test_a_result_file_from_before_enforce_existed_resumes_under_the_penalty(tmp_path):
+    """Its scene ran the penalty: resumed as enforce = "penalty", refused under today's default."""
+    from rvelab.errors import SetupError
+    from rvelab.resume_check import check_resume
+    from rvelab.scene import load_scene
+
+    old_text = scene_text('["D", "P", "S"]').replace('enforce = "exact"\n', "")
+    attrs = {"scene": old_text}  # no enforce_default: written before the key existed
+    penalty = tmp_path / "penalty.toml"
+    penalty.write_text(old_text.replace('run = ["D", "P", "S"]', 'run = ["D", "P", "S"]\nenforce = "penalty"'))
+    assert check_resume(load_scene(penalty), attrs, rows=2) == []
+    today = tmp_path / "today.toml"
+    today.write_text(old_text)
+    with pytest.raises(SetupError, match=r"\[constraints\] enforce: 'penalty' in the file, 'exact' now"):
+        check_resume(load_scene(today), attrs, rows=2)
+    # a file written today records its default, and the same scene text resumes
+    assert check_resume(load_scene(today), {"scene": old_text, "enforce_default": "exact"}, rows=2) == []

@@ -9,6 +9,10 @@ compares the stored scene with the given one key by key, after validation
 * with ``allow_changes``: ``[output]`` keys, the versions, and a ``[load]``
   path whose completed load steps are unchanged (steps appended at the end);
 * anything else is refused with the keys that differ.
+
+A stored scene that does not say ``[constraints] enforce`` is compared with
+the default of the run that wrote it (the file's ``enforce_default``; a file
+from before the key existed ran the penalty, the only enforcement then).
 """
 
 import hashlib
@@ -72,7 +76,10 @@ def check_resume(scene, attrs, rows, allow_changes=False):
         raise SetupError(f"--resume: the result file records no scene; it was not written by 'rvelab run' "
                          f"of scene {scene.path}")
     try:
-        old = validate(tomllib.loads(text), scene.path, text)
+        raw = tomllib.loads(text)
+        if isinstance(raw.get("constraints"), dict):
+            raw["constraints"].setdefault("enforce", str(attrs.get("enforce_default", "penalty")))
+        old = validate(raw, scene.path, text)
     except (SetupError, tomllib.TOMLDecodeError) as err:
         raise SetupError(f"--resume: the scene stored in the result file is not valid today ({err}); "
                          f"start the run anew") from None

@@ -28,6 +28,10 @@ from rvelab.scene_rules import (Rule, check_value, choice, count, filename, numb
 from rvelab.schema import REQUIRED
 from rvelab.statistics import DRIFT_MIN_BLOCKS
 
+#: ``[constraints] enforce`` of a scene that does not say (result files record it: a file of a run
+#: before the key existed ran the penalty, rvelab.resume_check)
+DEFAULT_ENFORCE = "exact"
+
 # section -> key -> (type or tuple of types, default or REQUIRED)
 SCHEMA = {
     "scene": {
@@ -88,7 +92,7 @@ SCHEMA = {
         "penalty_S": (list, []),
         "rotate_D": (str, "fixed"),
         "inertia": (bool, False),
-        "enforce": (str, "penalty"),  # penalty (the thesis) | exact (projection, doc/exact_constraints.md)
+        "enforce": (str, DEFAULT_ENFORCE),  # exact (projection, doc/exact_constraints.md) | penalty (the thesis)
         "counted_once": (str, "auto"),  # auto | on | off: leave out the pairs a periodic cut holds twice
     },
     "load": {
@@ -505,8 +509,8 @@ def _check_enforcement(s, path):
     if c["enforce"] == "exact":
         given = [f"penalty_{k}" for k in "DPS" if c[f"penalty_{k}"]]
         if given:
-            _fail(path, f"[constraints] {', '.join(given)}: enforce = \"exact\" imposes the constraints "
-                        "without a penalty; drop the penalty or use enforce = \"penalty\"")
+            _fail(path, f"[constraints] {', '.join(given)}: enforce = \"exact\" (the default) imposes the "
+                        "constraints without a penalty; drop the penalty or set enforce = \"penalty\"")
     if c["counted_once"] != "on":
         return
     why = []

@@ -94,10 +94,13 @@ def surface_interactions(scene, data, frame, where):
 
 
 def counted_once_file(scene, frame):
-    """The builder's exclusions next to the RVE's frame file (rvelab.builders.counted_once)."""
+    """The builder's exclusions next to the RVE's frame file (rvelab.builders.counted_once); None
+    under ``auto`` when the RVE has none (not a periodic cut), an error when asked for with ``on``."""
     from rvelab.builders.write import COUNTED_ONCE_NAME
 
     path = Path(frame).parent / COUNTED_ONCE_NAME
+    if not path.is_file() and scene["constraints"]["counted_once"] == "auto":
+        return None  # no periodic cut (or files from elsewhere): nothing is held twice that rvelab knows of
     if not path.is_file():
         summary = Path(frame).parent / "summary.json"
         why = json.loads(summary.read_text()).get("counted_once", "") if summary.is_file() else ""
