@@ -290,7 +290,7 @@ def test_exact_D_and_P_scene_counts_the_duplicated_contacts_once(tmp_path):
         rve.close()
 
 
-@pytest.mark.parametrize("style", ["sd", "fire", "quickmin"])
+@pytest.mark.parametrize("style", ["sd", "hftn", "fire", "quickmin"])
 @pytest.mark.parametrize("kind", ["P", "S"])
 def test_other_minimisers_relax_under_exact_constraints(lmp, tmp_path, kind, style):
     """Line search without CG, and the damped-dynamics minimisers (their velocities projected too)."""
