@@ -237,6 +237,11 @@ class FixRVE : public Fix {
     for (int c = 0; c < 3; c++) f[c] = fnew[c];
   }
   void project_later_forces();    // exact_forces() of what later fixes added, not tallied
+  // the projections' per-group (P) or per-RVE (S) sums: each rank's share in exact_buf, summed over
+  // ranks into exact_sum by sum_exact_buf(); exact_work for per-RVE results. Members, so the
+  // per-step projections allocate nothing once sized.
+  std::vector<double> exact_buf, exact_sum, exact_work;
+  void sum_exact_buf();
   void tally_exact_support();    // support sums of the owned frame atoms
   void project_state(const Metric &m, bool velocities);    // exact_positions() and the ghosts' copies
   void begin_force_projection();    // a new force evaluation: supports start from zero

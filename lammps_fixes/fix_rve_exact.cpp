@@ -31,6 +31,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -152,6 +153,17 @@ void FixRVE::project_state(const Metric &m, bool velocities)
   MPI_Allreduce(&moved, &moved_all, 1, MPI_DOUBLE, MPI_MAX, world);
   const double size = std::fmax(domain->xprd, std::fmax(domain->yprd, domain->zprd));
   if (moved_all > 1.0e-13 * size) comm->forward_comm();
+}
+
+// one reduction of the ranks' shares (a copy on one rank)
+void FixRVE::sum_exact_buf()
+{
+  const int n = (int) exact_buf.size();
+  exact_sum.resize(n);
+  if (comm->nprocs == 1)
+    std::copy(exact_buf.begin(), exact_buf.end(), exact_sum.begin());
+  else
+    MPI_Allreduce(exact_buf.data(), exact_sum.data(), n, MPI_DOUBLE, MPI_SUM, world);
 }
 
 /* ----------------------------------------------------------------------

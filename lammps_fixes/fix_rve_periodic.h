@@ -51,13 +51,11 @@ class FixRVEPeriodic : public FixRVE {
   std::vector<double> group_X[2];    // reference centroid per group, unit [0] and mass [1] weights, G x 3
   std::vector<double> group_w[2];    // member count [0] and mass [1] per group
   std::vector<double> group_inertia; // sum of the members' moments of inertia
-  std::vector<double> exact_buf, exact_buf_all;
   void find_groups();
   void exact_reference();
   double exact_positions(const Metric &m, bool velocities) override;
   void exact_forces(const Metric &m) override;
   bigint exact_dof(int igroup) override;
-  void sum_groups(int width);    // exact_buf over all ranks into exact_buf_all
 };
 
 }    // namespace LAMMPS_NS

@@ -79,17 +79,6 @@ void FixRVEPeriodic::exact_reference()
       for (int c = 0; c < 3; c++) group_X[w][3 * g + c] /= group_w[w][g];
 }
 
-void FixRVEPeriodic::sum_groups(int width)
-{
-  const int n = width * ngroup;
-  if (comm->nprocs == 1) {
-    exact_buf_all.assign(exact_buf.begin(), exact_buf.begin() + n);
-    return;
-  }
-  exact_buf_all.resize(n);
-  MPI_Allreduce(exact_buf.data(), exact_buf_all.data(), n, MPI_DOUBLE, MPI_SUM, world);
-}
-
 /* ----------------------------------------------------------------------
    positions: per group the weighted sums of x, v, I omega and the root's
    orientation; then x_i = x_g + F (X_i - X_g) - s_k with s_k the offset of
@@ -119,11 +108,12 @@ double FixRVEPeriodic::exact_positions(const Metric &m, bool velocities)
     if (own_orientation) quat_mul_conj(atom->quat[i], &state[i][RW], qi);
     for (int c = 0; c < 4; c++) b[9 + c] = qi[c];
   }
-  sum_groups(W);
-  const double *b_all = exact_buf_all.data();
+  sum_exact_buf();
+  const double *b_all = exact_sum.data();
 
   // the frame centroid's offset and velocity per RVE
-  std::vector<double> shift(6 * nrve, 0.0);
+  exact_work.assign(6 * nrve, 0.0);
+  double *shift = exact_work.data();
   if (m.centroid) {
     for (int g = 0; g < ngroup; g++)
       for (int c = 0; c < 6; c++) shift[6 * group_rve[g] + c] += b_all[W * g + c];
@@ -196,9 +186,10 @@ void FixRVEPeriodic::exact_forces(const Metric &m)
     if (rotations)
       for (int c = 0; c < 3; c++) b[3 + c] += atom->torque[i][c];
   }
-  sum_groups(W);
-  const double *b_all = exact_buf_all.data();
-  std::vector<double> total(3 * nrve, 0.0);
+  sum_exact_buf();
+  const double *b_all = exact_sum.data();
+  exact_work.assign(3 * nrve, 0.0);
+  double *total = exact_work.data();
   if (m.centroid)
     for (int g = 0; g < ngroup; g++)
       for (int c = 0; c < 3; c++) total[3 * group_rve[g] + c] += b_all[W * g + c];

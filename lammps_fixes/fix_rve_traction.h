@@ -42,12 +42,10 @@ class FixRVETraction : public FixRVE {
   // Lambda, a_q = Lambda A_q; the projections need the inverse of the Gram
   // matrix K = sum_q A_q (x) A_q / w_q per RVE (unit [0] and mass [1] weights)
   std::vector<double> gram_inv[2];    // nrve x 9 (in 2D the upper 2 x 2 block)
-  std::vector<double> exact_buf, exact_buf_all;
   void exact_reference();
   double exact_positions(const Metric &m, bool velocities) override;
   void exact_forces(const Metric &m) override;
   bigint exact_dof(int igroup) override;
-  void sum_rves(int width);    // exact_buf over all ranks into exact_buf_all
 };
 
 }    // namespace LAMMPS_NS

@@ -54,17 +54,6 @@ void FixRVETraction::exact_reference()
   }
 }
 
-void FixRVETraction::sum_rves(int width)
-{
-  const int n = width * nrve;
-  if (comm->nprocs == 1) {
-    exact_buf_all.assign(exact_buf.begin(), exact_buf.begin() + n);
-    return;
-  }
-  exact_buf_all.resize(n);
-  MPI_Allreduce(exact_buf.data(), exact_buf_all.data(), n, MPI_DOUBLE, MPI_SUM, world);
-}
-
 // c = a b for 3 x 3 row-major, restricted to the first dim rows and columns
 static void matmul_dim(const double *a, const double *b, double *c, int dim)
 {
@@ -97,13 +86,14 @@ double FixRVETraction::exact_positions(const Metric &m, bool velocities)
       b[21 + r] += mframe[q] * v[i][r];
     }
   }
-  sum_rves(W);
+  sum_exact_buf();
 
   // per RVE: mu = G K^-1, its rate, and the frame centroid's offset (MD)
   const int wi = m.mass ? 1 : 0;
-  std::vector<double> mu(18 * nrve), shift(6 * nrve, 0.0);
+  exact_work.assign(24 * nrve, 0.0);
+  double *mu = exact_work.data(), *shift = mu + 18 * nrve;
   for (int k = 0; k < nrve; k++) {
-    const double *b = &exact_buf_all[W * k], *o = frame.rves[k].origin;
+    const double *b = &exact_sum[W * k], *o = frame.rves[k].origin;
     const double vol = frame.rves[k].volume;
     double g[9], gv[9];
     for (int j = 0; j < 9; j++) {
@@ -158,17 +148,18 @@ void FixRVETraction::exact_forces(const Metric &m)
       b[9 + r] += f[i][r];
     }
   }
-  sum_rves(W);
+  sum_exact_buf();
   const int wi = m.mass ? 1 : 0;
-  std::vector<double> lambda(9 * nrve);
+  exact_work.assign(9 * nrve, 0.0);
+  double *lambda = exact_work.data();
   for (int k = 0; k < nrve; k++) {
-    matmul_dim(&exact_buf_all[W * k], &gram_inv[wi][9 * k], &lambda[9 * k], dim);
+    matmul_dim(&exact_sum[W * k], &gram_inv[wi][9 * k], &lambda[9 * k], dim);
     if (tally_reaction)
       for (int j = 0; j < 9; j++) multiplier[9 * k + j] -= lambda[9 * k + j];
   }
   for (size_t j = 0; j < frame_local.size(); j++) {
     const int i = frame_local[j], q = frame_local_q[j], k = frame_rve[q];
-    const double *total = &exact_buf_all[W * k + 9];
+    const double *total = &exact_sum[W * k + 9];
     const double keep = m.centroid ? mframe[q] / centroid_mass[k] : 0.0;
     double la[3], fnew[3];
     matvec3(&lambda[9 * k], &frame_area[3 * q], la);
