@@ -26,8 +26,10 @@ from rvelab.scene import load_scene
 HERE = Path(__file__).resolve().parent
 
 
-def run(scene_path, out, scheme=None, seed=None, micro_steps=None):
+def run(scene_path, out, scheme=None, seed=None, micro_steps=None, refine=1):
     scene = load_scene(scene_path)
+    scene["macro"]["load_steps"] *= refine  # the same path in smaller increments
+    scene["macro"]["pressure_steps"] *= refine
     if scheme:
         scene["coupling"]["scheme"] = scheme
     if micro_steps:
@@ -41,13 +43,35 @@ def run(scene_path, out, scheme=None, seed=None, micro_steps=None):
     return summary(out), curve
 
 
+def write_reference(scene_path, path, refine=1):
+    """The nested scheme's load-displacement curve, stored for tests/test_fe2.py (which need not run
+    it), with the staggered scheme's micro steps on the same path."""
+    import json
+
+    with tempfile.TemporaryDirectory() as tmp:
+        s, (d, load) = run(scene_path, Path(tmp) / "nested.h5", "nested", refine=refine)
+        staggered, _ = run(scene_path, Path(tmp) / "staggered.h5", "staggered", refine=refine)
+    path.write_text(json.dumps({"scene": Path(scene_path).name, "scheme": "nested", "refine": refine,
+                                "micro_steps": s["micro_steps"], "staggered_micro_steps": staggered["micro_steps"],
+                                "displacement": d.tolist(),
+                                "load": load.tolist()}, indent=1) + "\n")
+    print(f"{path}: {len(d)} load steps, {s['micro_steps']} micro steps, {s['wall_time']:.1f} s")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(HERE.parent / "inputs" / "scenes" / "fe2-square-quick.toml"))
     ap.add_argument("--out", help="keep the result files here (default: a temporary directory)")
     ap.add_argument("--seeds", type=int, nargs="*", default=[], help="packing seeds for the peak-load spread")
     ap.add_argument("--micro-steps", type=int, nargs="*", default=[10], help="staggered micro steps per macro step")
+    ap.add_argument("--write-reference", metavar="JSON",
+                    help="only run the nested scheme and store its load curve here (the CI reference)")
+    ap.add_argument("--refine", type=int, default=1,
+                    help="with --write-reference: the scene's path in this many times more load steps")
     args = ap.parse_args()
+    if args.write_reference:
+        write_reference(args.scene, Path(args.write_reference), args.refine)
+        return
     out = Path(args.out or tempfile.mkdtemp(prefix="fe2_schemes_"))
     out.mkdir(parents=True, exist_ok=True)
 

@@ -15,6 +15,7 @@
 #include "input.h"
 #include "memory.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 #include "variable.h"
@@ -59,6 +60,9 @@ FixRVE::FixRVE(LAMMPS *lmp, int narg, char **arg) :
     nframe(0), orientations_pending(0), step_dt(0.0), f_version(0), f_variable(0), f_stale(1),
     f_given(0), callbacks_added(0)
 {
+  // a new F applied between runs moves the atoms: apply_F_between_runs() asks for new lists
+  force_reneighbor = 1;
+  next_reneighbor = -1;
 }
 
 bool FixRVE::FSpec::constant() const
@@ -243,8 +247,8 @@ FixRVE::~FixRVE()
 int FixRVE::setmask()
 {
   int mask = POST_FORCE | MIN_POST_FORCE | PRE_EXCHANGE | MIN_PRE_EXCHANGE | PRE_NEIGHBOR |
-      MIN_PRE_NEIGHBOR;
-  if (exact_flag) mask |= INITIAL_INTEGRATE | POST_INTEGRATE | FINAL_INTEGRATE | MIN_PRE_FORCE;
+      MIN_PRE_NEIGHBOR | POST_INTEGRATE;
+  if (exact_flag) mask |= INITIAL_INTEGRATE | FINAL_INTEGRATE | MIN_PRE_FORCE;
   return mask;
 }
 
@@ -508,12 +512,18 @@ void FixRVE::init()
     f_version++;
     return;
   }
-  std::vector<Mode> modes;
-  penalty_modes(modes);
-  choose_penalties(modes);
+  // the spectrum is solved again only if what it depends on changed
+  std::vector<double> reference = Xframe;
+  for (const auto *v : {&mframe, &rframe, &iframe}) reference.insert(reference.end(), v->begin(), v->end());
+  if (modes_reference.empty() || reference != modes_reference) {
+    modes_cache.clear();
+    penalty_modes(modes_cache);
+    modes_reference = reference;
+  }
+  choose_penalties(modes_cache);
   f_version++;    // the reference was gathered anew
   // the minimizer takes no time steps: only runs are guarded
-  if (update->whichflag == 1) check_stability(modes);
+  if (update->whichflag == 1) check_stability(modes_cache);
 }
 
 /* ----------------------------------------------------------------------
@@ -768,10 +778,11 @@ void FixRVE::tally_frame_support()
 }
 
 /* ----------------------------------------------------------------------
-   before the first neighbor build of a run: remap atoms if F changed
+   F from its constants and variables; the atoms mapped from the F they
+   followed (remap yes). Returns true if they were moved
 ------------------------------------------------------------------------- */
 
-void FixRVE::setup_pre_exchange()
+bool FixRVE::take_new_F()
 {
   evaluate_F();
   bool changed = false;
@@ -779,6 +790,36 @@ void FixRVE::setup_pre_exchange()
     if (fbar[j] != fprev[j]) changed = true;
   if (remap_flag && changed) remap_atoms(fprev);
   fprev = fbar;
+  return remap_flag && changed;
+}
+
+/* ----------------------------------------------------------------------
+   a run that continues the last one (run N pre no) has no setup and so no
+   setup_pre_exchange(): a constant F set since the last step (library
+   set_F, fix_modify F) is applied after the first position update instead
+   (the step itself used the forces at the old positions, as Verlet must),
+   mapping the atoms the same way; the neighbor lists are then rebuilt
+   before this step's forces if the atoms moved too far for them
+------------------------------------------------------------------------- */
+
+void FixRVE::apply_F_between_runs()
+{
+  // Neighbor's distance check sees the moved atoms if it runs at this step; else ask for lists
+  if (take_new_F() && !(neighbor->dist_check && neighbor->delay == 0 && neighbor->every == 1))
+    next_reneighbor = update->ntimestep;
+  if (!exact_flag) return;
+  // the new F is a jump, not a rate: the velocities get none of it
+  fbar_last = fbar;
+  std::fill(fbar_rate.begin(), fbar_rate.end(), 0.0);
+}
+
+/* ----------------------------------------------------------------------
+   before the first neighbor build of a run: remap atoms if F changed
+------------------------------------------------------------------------- */
+
+void FixRVE::setup_pre_exchange()
+{
+  take_new_F();
   if (!exact_flag) return;
   // onto the constraint before the first forces (frame_local is rebuilt once
   // more after the exchange)

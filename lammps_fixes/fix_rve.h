@@ -61,7 +61,8 @@ class FixRVE : public Fix {
   void min_setup(int) override;
   void post_force(int) override;
   void min_post_force(int) override;
-  // enforce exact (fix_rve_exact.cpp)
+  // enforce exact (fix_rve_exact.cpp); post_integrate() also applies, for every fix, an F set
+  // between runs that skip their setup
   void initial_integrate(int) override;
   void post_integrate() override;
   void final_integrate() override;
@@ -343,6 +344,8 @@ class FixRVE : public Fix {
   void assign_atoms();
   void check_frame_atoms();
   void remap_atoms(const std::vector<double> &fold);
+  bool take_new_F();
+  void apply_F_between_runs();
   void compute_constraint();
   void reduce_outputs();
   void read_frame(const std::string &file);
@@ -359,6 +362,10 @@ class FixRVE : public Fix {
   int f_stale;                  // 1 if fbar must be re-evaluated from constant entries
   int f_given;                  // 1 if the fix command gave F (it then wins over a restart)
   int callbacks_added;          // 1 once the per-atom callbacks are registered
+  // the penalty modes of an earlier init(), reused while the gathered reference
+  // (positions, masses, radii, moments: all they depend on) is unchanged
+  std::vector<Mode> modes_cache;
+  std::vector<double> modes_reference;
 };
 
 }    // namespace LAMMPS_NS

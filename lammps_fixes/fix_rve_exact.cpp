@@ -107,13 +107,17 @@ void FixRVE::final_integrate()
 }
 
 /* ----------------------------------------------------------------------
-   after the position update: the rate of a variable F over the step, the
-   tracked orientations of spheres turned by this step's omega, then the
-   projection of positions and velocities
+   after the position update. Every fix: a constant F set between runs
+   takes effect here when the run skipped its setup (pre no). Exact: the
+   rate of a variable F over the step, the tracked orientations of spheres
+   turned by this step's omega, then the projection of positions and
+   velocities
 ------------------------------------------------------------------------- */
 
 void FixRVE::post_integrate()
 {
+  if (f_stale && !f_variable) apply_F_between_runs();
+  if (!exact_flag) return;
   const double dt = update->dt;
   if (f_variable || f_stale) {
     evaluate_F();

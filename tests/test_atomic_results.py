@@ -55,12 +55,12 @@ def consistent(path):
 
 
 def same_results(a, b, groups):
-    """Every per-step dataset of ``groups`` equal bit for bit (the wall times aside)."""
+    """Every per-step dataset of ``groups`` equal bit for bit (the measured wall and CPU times aside)."""
     with h5py.File(a, "r") as ha, h5py.File(b, "r") as hb:
         for c in groups:
             assert set(ha[c]) == set(hb[c]), c
             for name, x in ha[c].items():
-                if isinstance(x, h5py.Dataset) and name != "wall_time":
+                if isinstance(x, h5py.Dataset) and name not in ("wall_time", "rank_cpu_time"):
                     assert np.array_equal(x[()], hb[c][name][()]), (c, name)
 
 

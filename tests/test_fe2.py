@@ -1,5 +1,6 @@
 """FE²: the macro assembly against independent references, the patch test, MPI, resume, the square specimen."""
 
+import json
 import os
 import subprocess
 import sys
@@ -137,6 +138,7 @@ def test_patch_test_every_sampling_point_gives_the_single_rve_stress(tmp_path):
     from rvelab.fe2.comm import SerialComm
     from rvelab.fe2.farm import RVEFarm
     from rvelab.fe2.microstructure import load
+    from rvelab.fe2.scene import micro_steps
     from rvelab.fe2.solver import micro_settings, run_fe2
 
     scene = load_scene(SCENES / "fe2-patch.toml")
@@ -156,9 +158,10 @@ def test_patch_test_every_sampling_point_gives_the_single_rve_stress(tmp_path):
     try:
         single.set_F(np.eye(3)[None])
         single.relax()
+        single.restart_blobs()  # the run's checkpoint after load step 0 (the next run starts with a setup)
         single.set_F(F[:1])
         for _ in range(iterations):
-            single.advance(scene["coupling"]["micro_steps"])
+            single.advance(micro_steps(scene))
         P1 = single.first_piola()[0]
     finally:
         single.close()
@@ -167,10 +170,12 @@ def test_patch_test_every_sampling_point_gives_the_single_rve_stress(tmp_path):
     assert np.abs(P1 - ref.P0).max() > 1e-3 * np.abs(ref.P0).max()  # the deformation did change the stress
 
 
-def square_scene(tmp_path, load_steps=4, **micro):
+def square_scene(tmp_path, load_steps=4, scheme="staggered", **micro):
     text = (SCENES / "fe2-square-quick.toml").read_text()
     text = text.replace("load_steps = 20", f"load_steps = {load_steps}").replace(
         "displacement = -0.2", f"displacement = {-0.01 * load_steps}")
+    if scheme != "staggered":
+        text = text.replace('scheme = "staggered"\nmicro_steps = 10', f'scheme = "{scheme}"')
     for key, value in micro.items():
         text = text.replace("[micro]\n", f"[micro]\n{key} = {value}\n")
     path = tmp_path / "square.toml"
@@ -178,8 +183,9 @@ def square_scene(tmp_path, load_steps=4, **micro):
     return path
 
 
-def test_serial_and_two_ranks_give_the_same_result(tmp_path):
-    path = square_scene(tmp_path, load_steps=2, rves_per_instance=4)
+@pytest.mark.parametrize("scheme", ["staggered", "quasi-newton"])
+def test_serial_and_two_ranks_give_the_same_result(tmp_path, scheme):
+    path = square_scene(tmp_path, load_steps=2, scheme=scheme, rves_per_instance=4)
     results = {}
     for n in (1, 2):
         out = tmp_path / f"ranks{n}.h5"
@@ -196,11 +202,13 @@ def test_serial_and_two_ranks_give_the_same_result(tmp_path):
         assert np.array_equal(results[1][k], results[2][k]), k
 
 
-def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
+@pytest.mark.parametrize("scheme", ["staggered", "quasi-newton"])
+def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path, scheme):
     from rvelab.fe2.solver import run_fe2
     from rvelab.lifecycle import Interrupted
 
-    scene = load_scene(square_scene(tmp_path, load_steps=3))
+    scene = load_scene(square_scene(tmp_path, load_steps=3, scheme=scheme))
+    assert scene["coupling"]["scheme"] == scheme
     full = run_fe2(scene, tmp_path / "full.h5", progress=lambda *a: None)
 
     def stop_after_step_1(line):
@@ -216,7 +224,7 @@ def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path):
     with h5py.File(full) as a, h5py.File(part) as b:
         assert b["fe2"]["F"].shape[0] == a["fe2"]["F"].shape[0] == 4
         for k in a["fe2"]:  # bit for bit (the rve fixes restore the box's shrink-wrap margin)
-            if k != "wall_time":
+            if k not in ("wall_time", "rank_cpu_time"):  # measured times
                 assert np.array_equal(a["fe2"][k][()], b["fe2"][k][()]), k
 
 
@@ -240,6 +248,50 @@ def test_square_specimen_peak_load_within_the_seed_spread(tmp_path):
     assert 0 < peak < len(load) - 1 and load[-1] < 0.95 * load[peak]  # a peak, then softening
     mean, spread = 0.5 * (PEAK_SEED_3 + PEAK_SEED_4), abs(PEAK_SEED_3 - PEAK_SEED_4)
     assert abs(load[peak] - mean) <= spread
+
+
+# The nested scheme's load curve on fe2-square-quick.toml's path in 4x smaller load steps
+# (benchmarks/fe2_schemes.py --write-reference --refine 4): at the scene's own 20 steps the
+# curve still changes by up to 9 % of the peak load when the steps are halved
+# (benchmarks/README.md), so the schemes are compared where the step no longer decides.
+NESTED_X4 = json.loads((Path(__file__).parent / "data" / "fe2-square-quick-nested-x4.json").read_text())
+
+
+def test_quasi_newton_follows_the_nested_curve_near_the_floor(tmp_path):
+    """The quasi-newton scheme against the thesis's nested one on the refined path: the same load
+    curve up to the peak, for far fewer micro steps, within a few floors (rvelab.fe2.floor)."""
+    from rvelab.fe2.solver import run_fe2
+
+    scene = load_scene(square_scene(tmp_path, load_steps=20, scheme="quasi-newton"))
+    scene["macro"]["load_steps"] *= NESTED_X4["refine"]
+    scene["macro"]["pressure_steps"] *= NESTED_X4["refine"]
+    scene["coupling"]["measure_floor"] = True
+    out = run_fe2(scene, tmp_path / "qn.h5", progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        g = h5["fe2"]
+        load, micro, floor = g["load"][()], g["micro_steps"][()], g["floor_steps"][()]
+        assert np.all(g["converged"][()] == 1)
+    nested = np.asarray(NESTED_X4["load"])
+    assert NESTED_X4["scene"] == "fe2-square-quick.toml" and len(load) == len(nested)
+    peak = int(np.argmax(nested))
+    dev = np.abs(load - nested) / nested[peak]
+    assert dev[:peak + 1].max() <= 0.015, dev
+    assert micro.sum() <= 0.6 * NESTED_X4["staggered_micro_steps"], micro.sum()
+    assert micro[1:].sum() <= 2.5 * floor[1:].sum()  # the whole path within 2.5 floors
+
+
+def test_instances_are_balanced_and_a_checkpoint_keeps_its_own_grouping():
+    from rvelab.fe2.farm import instance_groups, legacy_groups
+
+    sizes = [len(g) for g in instance_groups(150, 16)]
+    assert sizes == [15] * 10  # as few instances as 16 per instance allows, equal shares for the ranks
+    assert [len(g) for g in instance_groups(8, 16)] == [8]
+    legacy = legacy_groups(150, 16)  # checkpoints written before: nine full instances and the rest
+    assert legacy == [16] * 9 + [6]
+    groups = instance_groups(150, 16, legacy)
+    assert [len(g) for g in groups] == legacy and np.array_equal(np.concatenate(groups), np.arange(150))
+    with pytest.raises(SetupError, match="do not add up"):
+        instance_groups(150, 16, [16] * 9)
 
 
 def test_a_collapsed_element_stops_the_run_naming_the_element():
@@ -331,6 +383,40 @@ def test_rotation_measure_is_the_polar_rotation_and_the_plot_is_written(tmp_path
     out = run_fe2(load_scene(square_scene(tmp_path, load_steps=2)), tmp_path / "sq.h5", progress=lambda *a: None)
     png = plot_fe2(out, tmp_path / "sq.png")
     assert png.stat().st_size > 20_000 and png.read_bytes()[:4] == b"\x89PNG"
+    check_xdmf_export(out, tmp_path / "sq-macro.xdmf")
+
+
+def check_xdmf_export(result, xdmf):
+    """The XDMF time series read back with meshio: every load step, the vertex displacements and
+    the element means of F, sigma and det F as in the result file."""
+    import meshio
+
+    from rvelab.fe2.export import shear_strain, write_xdmf
+
+    assert write_xdmf(result) == xdmf  # the default name: beside the result
+    with h5py.File(result) as h5:
+        g = h5["fe2"]
+        d, F, sigma = g["d"][()], g["F"][()], g["sigma"][()]
+        verts, tris = h5["mesh/vertices"][()], h5["mesh/triangles"][()]
+    nv, ne = len(verts), len(tris)
+    with meshio.xdmf.TimeSeriesReader(str(xdmf)) as reader:
+        points, cells = reader.read_points_cells()
+        assert np.array_equal(points[:, :2], verts) and np.array_equal(cells[0].data, tris)
+        assert reader.num_steps == len(F)
+        for k in range(reader.num_steps):
+            t, point_data, cell_data = reader.read_data(k)
+            assert t == k
+            np.testing.assert_allclose(point_data["displacement"][:, 0], d[k][0:2 * nv:2], atol=1e-14)
+            np.testing.assert_allclose(point_data["displacement"][:, 1], d[k][1:2 * nv:2], atol=1e-14)
+            Fe = F[k].reshape(ne, -1, 3, 3).mean(axis=1)
+            np.testing.assert_allclose(cell_data["F"][0].reshape(ne, 3, 3), Fe, atol=1e-14)
+            np.testing.assert_allclose(cell_data["sigma"][0].reshape(ne, 3, 3),
+                                       sigma[k].reshape(ne, -1, 3, 3).mean(axis=1), rtol=1e-12, atol=1e-12)
+            np.testing.assert_allclose(cell_data["det_F"][0], np.linalg.det(F[k]).reshape(ne, -1).mean(axis=1),
+                                       atol=1e-14)
+    # the shear strain of a simple shear by g is |g| sqrt(1 + g^2 / 4) (E12 = g/2, E22 = g^2/2)
+    g = 0.3
+    assert np.isclose(shear_strain(np.array([[1, g, 0], [0, 1, 0], [0, 0, 1.0]])), g * np.sqrt(1 + g * g / 4))
 
 
 # -- scene errors ---------------------------------------------------------------------------
@@ -338,7 +424,10 @@ def test_rotation_measure_is_the_polar_rotation_and_the_plot_is_written(tmp_path
 @pytest.mark.parametrize("edit, message", [
     (("problem = \"square\"", "problem = \"cube\""), "[macro] problem must be one of patch, square, biaxial"),
     (("dimension = 2", "dimension = 3"), "must be 2D"),
-    (("scheme = \"staggered\"", "scheme = \"lazy\""), "[coupling] scheme must be nested or staggered"),
+    (("scheme = \"staggered\"", "scheme = \"lazy\""),
+     "[coupling] scheme must be one of nested, staggered, quasi-newton"),
+    (("[coupling]\n", "[coupling]\nramp_steps = 0\n"), "[coupling] ramp_steps"),
+    (("[macro]\n", "[macro]\nresidual_tol = 2\n"), "[macro] residual_tol"),
     (("[micro]\n", "[micro]\nmax_outside = 0\n"), "[micro] max_outside (the fraction of an RVE's particles "
      "that may lie outside its frame box) must be in (0, 1], got 0"),
     (("element", "element"), None),

@@ -1,5 +1,6 @@
 """Command line: ``rvelab info``, ``rvelab demo``, ``rvelab build granular|crystal|setups``,
-``rvelab check``, ``rvelab run``, ``rvelab plot``, ``rvelab validate``, ``rvelab thesis list|run|report``.
+``rvelab check``, ``rvelab run``, ``rvelab plot``, ``rvelab export``, ``rvelab validate``,
+``rvelab thesis list|run|report``.
 
 ``run`` and ``demo`` hand a scene to the runner of its kind (:data:`rvelab.runners.RUNNERS`),
 ``plot`` a result file to the plot of its kind (:data:`rvelab.runners.PLOTS`).
@@ -222,6 +223,10 @@ def _run(scene_file, out, resume, plot, allow_changes=False):
     if rank0:
         if plot:
             print(f"plot: {_plot(out)}")
+        if plot and scene.kind == "fe2":  # the macro mesh for ParaView
+            from rvelab.fe2.export import write_xdmf
+
+            print(f"xdmf: {write_xdmf(out)}")
         print(f"results: {out}")
     return 0
 
@@ -237,6 +242,13 @@ def _plot(result, png=None):
 
 def cmd_plot(args):
     print(_plot(args.result, args.out))
+    return 0
+
+
+def cmd_export(args):
+    from rvelab.fe2.export import write_xdmf
+
+    print(write_xdmf(args.result, args.out))
     return 0
 
 
@@ -273,6 +285,10 @@ def main(argv=None):
     plot.add_argument("result", help="HDF5 result file of 'rvelab run'")
     plot.add_argument("--out", help="PNG file (default: next to the result)")
     plot.set_defaults(func=cmd_plot)
+    export = sub.add_parser("export", help="an FE² result file as an XDMF time series for ParaView (meshio)")
+    export.add_argument("result", help="HDF5 result file of an FE² run")
+    export.add_argument("--out", help="XDMF file (default: <result>-macro.xdmf; its data in the .h5 of that name)")
+    export.set_defaults(func=cmd_export)
     val = sub.add_parser("validate", help="compare with independent references; print tables, write CSV and plots")
     val.add_argument("--quick", action="store_true", help="the small CI set (about a minute) instead of the full benchmark")
     val.add_argument("--out", default="results/validation", help="directory for CSV tables, summary and plots")

@@ -46,11 +46,24 @@ class MicroSettings:
     penalty: tuple = ()
 
 
-def instance_groups(count, per_instance):
-    """Contiguous index ranges of the RVEs of every instance."""
+def instance_groups(count, per_instance, sizes=None):
+    """Contiguous index ranges of the RVEs of every instance: as few instances as
+    ``per_instance`` allows, their sizes as equal as possible (so the ranks' shares are), or
+    the given ``sizes`` (a checkpoint's)."""
     if per_instance <= 0:
         raise SetupError(f"fe2 farm: rves_per_instance must be >= 1, got {per_instance}")
-    return [np.arange(s, min(s + per_instance, count)) for s in range(0, count, per_instance)]
+    if sizes is None:
+        return [g for g in np.array_split(np.arange(count), -(-count // per_instance))]
+    if sum(sizes) != count:
+        raise SetupError(f"fe2 farm: instance sizes {list(sizes)} do not add up to the {count} RVEs")
+    edges = np.cumsum([0] + list(sizes))
+    return [np.arange(a, b) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def legacy_groups(count, per_instance):
+    """The instance sizes of checkpoints written before the sizes were balanced (and stored):
+    full instances of ``per_instance`` RVEs, the rest in the last."""
+    return [min(per_instance, count - s) for s in range(0, count, per_instance)]
 
 
 def owned(groups, rank, size):
@@ -77,12 +90,15 @@ class RVEFarm:
         Restart files of this farm's instances (all K), to continue a checkpoint.
     prefix : str
         Name of the instances' subdirectories of ``work``.
+    group_sizes : list of int or None
+        RVEs per instance (a checkpoint's); default: balanced (:func:`instance_groups`).
     """
 
-    def __init__(self, rve, count, micro, work, comm, per_instance, restart=None, prefix="instance"):
+    def __init__(self, rve, count, micro, work, comm, per_instance, restart=None, prefix="instance",
+                 group_sizes=None):
         self.count, self.micro, self.comm = int(count), micro, comm
         self.natoms = rve.natoms
-        self.groups = instance_groups(self.count, int(per_instance))
+        self.groups = instance_groups(self.count, int(per_instance), group_sizes)
         self.mine = owned(self.groups, comm.rank, comm.size)
         self.work, self.prefix = Path(work), prefix
         layouts = self._layout(rve, restart is not None)
@@ -99,6 +115,7 @@ class RVEFarm:
             self.instances[g] = rve_g
         self.kinetic_max = np.zeros(self.count)
         self.last_P = None
+        self.started = set()  # instances that have run: later runs continue them (run N pre no)
         # the smallest det F the fixes accept, the same on every rank (a rank may own no instance)
         self.min_det = max(v for part in comm.allgather([r.min_det for r in self.instances.values()])
                            for v in part)
@@ -237,11 +254,29 @@ class RVEFarm:
                 out[self.groups[g]] = e
         return out
 
+    def _run(self, g, steps):
+        """``steps`` steps of instance ``g``. Between its runs only F changes (the fix applies a
+        new F at the first step of a run that skips setup), so every run after the first
+        continues the last one without LAMMPS's setup (neighbour lists, a force evaluation)."""
+        self.instances[g].run(steps, pre=g not in self.started)
+        self.started.add(g)
+
     def advance(self, steps):
         """Run every instance ``steps`` steps; returns the micro steps done (RVE-steps, all ranks)."""
-        for rve in self.instances.values():
-            rve.run(steps)
+        for g in self.instances:
+            self._run(g, steps)
         return int(steps) * self.count
+
+    def ramp_to(self, F, steps, batch):
+        """Move every RVE's F linearly from its current value to ``F`` over ``steps`` steps, in
+        runs of ``batch`` steps (F changes between runs); returns the micro steps done (RVE-steps)."""
+        F_old, n = self.F.copy(), max(int(steps) // int(batch), 1)
+        done = 0
+        for j in range(1, n + 1):
+            self.set_F(F_old + (j / n) * (np.asarray(F) - F_old))
+            run = int(steps) * j // n - int(steps) * (j - 1) // n
+            done += self.advance(run)
+        return done
 
     def relax(self):
         """Relax every RVE until E_kin / E_kin,max <= tol (per RVE) or max_steps.
@@ -253,11 +288,13 @@ class RVEFarm:
         m = self.micro
         kmax = np.zeros(self.count)
         done = np.zeros(self.count, dtype=bool)
+        #: steps each RVE took to converge in the last relaxation (max_steps if it did not)
+        self.relax_steps = np.full(self.count, m.max_steps)
         steps_total, n = 0, 0
         while n < m.max_steps:
-            for g, rve in self.instances.items():
+            for g in self.instances:
                 if not done[self.groups[g]].all():
-                    rve.run(m.chunk)
+                    self._run(g, m.chunk)
             n += m.chunk
             ke = self.kinetic_energies()
             active = np.zeros(self.count, dtype=bool)
@@ -265,17 +302,29 @@ class RVEFarm:
                 active[grp] = not done[grp].all()
             steps_total += m.chunk * int(active.sum())
             kmax = np.maximum(kmax, ke)
-            floor = 1e-24 * self.natoms
+            resting = 1e-24 * self.natoms
             # an instance runs on until all its RVEs have converged
-            done |= active & ((ke <= m.tol * kmax) | (kmax <= floor))
+            now = active & ~done & ((ke <= m.tol * kmax) | (kmax <= resting))
+            self.relax_steps[now] = n
+            done |= now
             if done.all():
                 return steps_total, True
         return steps_total, False
 
     # -- checkpoints ----------------------------------------------------------------
-    def restart_blobs(self):
-        """Restart files of all instances as bytes, on rank 0 (None elsewhere)."""
-        mine = {g: rve.restart_bytes(self.work) for g, rve in self.instances.items()}
+    def own_restart_blobs(self):
+        """Restart files of this rank's instances as bytes: {instance: bytes}.
+
+        The next run of every instance then starts with a full setup, as a run
+        resumed from these files does, so the two continue identically.
+        """
+        self.started.clear()
+        return {g: rve.restart_bytes(self.work) for g, rve in self.instances.items()}
+
+    def restart_blobs(self, mine=None):
+        """Restart files of all instances as bytes, on rank 0 (None elsewhere); ``mine``: this
+        rank's, if :meth:`own_restart_blobs` already wrote them."""
+        mine = self.own_restart_blobs() if mine is None else mine
         parts = self.comm.gather(mine, root=0)
         if self.comm.rank != 0:
             return None

@@ -7,7 +7,8 @@ and relaxed to rest, and that jammed state (with its residual pressure, which
 is divergence-free and so in equilibrium in the macro interior) becomes the
 reference F = 1 (frame re-referenced). Two small probes of it (uniaxial and
 shear, 1e-3) give the largest secant modulus |dP| / |dF|, the first estimate
-of the macro stability limit.
+of the macro stability limit, and the moduli of the quasi-Newton scheme's
+elastic preconditioner.
 """
 
 import copy
@@ -28,6 +29,7 @@ class Reference:
     rve: object  # rvelab.builders.rve.RVE, jammed, F = 1
     modulus: float  # largest secant modulus of the probes
     P0: np.ndarray  # (3, 3) first Piola-Kirchhoff stress of the relaxed reference
+    tangent: dict = None  # probed secant moduli dP_ij/dF_kl: "1111", "2211" (uniaxial), "1212", "2112" (shear)
 
 
 def jammed_reference(rve, micro, jam_strain, work):
@@ -61,7 +63,10 @@ def jammed_reference(rve, micro, jam_strain, work):
     finally:
         farm.close()
     dP = np.linalg.norm((P[1:] - P[0]).reshape(2, -1), axis=1)
-    return Reference(rve=jammed, modulus=float(dP.max() / PROBE), P0=P[0])
+    tangent = {"1111": (P[1, 0, 0] - P[0, 0, 0]) / PROBE, "2211": (P[1, 1, 1] - P[0, 1, 1]) / PROBE,
+               "1212": (P[2, 0, 1] - P[0, 0, 1]) / PROBE, "2112": (P[2, 1, 0] - P[0, 1, 0]) / PROBE}
+    return Reference(rve=jammed, modulus=float(dP.max() / PROBE), P0=P[0],
+                     tangent={k: float(v) for k, v in tangent.items()})
 
 
 def save(ref, work):

@@ -79,6 +79,10 @@ def plot_fe2(result, png=None):
     ax = fig.add_subplot(gs[0, 2])
     steps = np.arange(len(data["micro_steps"]))
     ax.bar(steps, data["micro_steps"], color="0.6", label="micro steps (RVE-steps)")
+    if "floor_steps" in data:  # [coupling] measure_floor: the RVEs' own relaxation steps
+        ax.step(steps, np.where(data["floor_steps"] > 0, data["floor_steps"], np.nan), where="mid", color="k",
+                lw=1.2, label="floor (RVEs alone)")
+        ax.legend(loc="lower right", fontsize=8)
     ax.set_yscale("log")
     ax.set_xlabel("load step")
     ax.set_ylabel("micro steps")
@@ -86,7 +90,10 @@ def plot_fe2(result, png=None):
     ax2.plot(steps, data["macro_iterations"], "-o", ms=3, color="C1", label="macro iterations")
     ax2.plot(steps, data["wall_time"], "-s", ms=3, color="C2", label="wall time [s]")
     ax2.legend(loc="upper left", fontsize=8)
-    ax.set_title(f"total {int(data['micro_steps'].sum())} micro steps, {data['wall_time'].sum():.0f} s")
+    title = f"total {int(data['micro_steps'].sum())} micro steps, {data['wall_time'].sum():.0f} s"
+    if "floor_steps" in data and data["floor_steps"].sum() > 0:
+        title += f"\n{data['micro_steps'][1:].sum() / data['floor_steps'][1:].sum():.2f} x the floor"
+    ax.set_title(title, fontsize=10)
 
     if biaxial:
         ax = fig.add_subplot(gs[0, 3])

@@ -5,11 +5,13 @@ micro relaxation ([micro]), the macro problem ([macro]) and the coupling
 scheme ([coupling], optional). Missing optional sections get their defaults.
 """
 
-from rvelab.scene_rules import choice, count, number, numbers
+from rvelab.scene_rules import Rule, choice, count, number, numbers
 from rvelab.schema import REQUIRED
 
 PROBLEMS = ("patch", "square", "biaxial")
-SCHEMES = ("nested", "staggered")
+SCHEMES = ("nested", "staggered", "quasi-newton")
+#: micro steps per macro iteration when a scene gives none ([coupling] micro_steps = 0)
+DEFAULT_MICRO_STEPS = {"nested": 0, "staggered": 10, "quasi-newton": 100}
 
 #: the FE² sections, merged into :data:`rvelab.scene.SCHEMA`: section -> key -> (types, default)
 FE2_SCHEMA = {
@@ -38,14 +40,18 @@ FE2_SCHEMA = {
         "density": ((int, float), 100.0),  # fictitious macro density
         "alpha0": ((int, float), 2.0),
         "dt_max": ((int, float), 5e-3),
-        "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max
+        "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max (nested, staggered)
+        "residual_tol": ((int, float), 1e-3),  # quasi-newton: |r_free| / |f_int|
         "min_iterations": (int, 10),
         "max_iterations": (int, 20000),
         "damping": (str, "underwood"),  # underwood | thesis
     },
     "coupling": {
-        "scheme": (str, "staggered"),  # nested (thesis: relax every RVE at every macro step) | staggered
-        "micro_steps": (int, 10),  # staggered: micro steps per macro iteration
+        "scheme": (str, "staggered"),  # nested (thesis: relax every RVE at every macro step) | staggered | quasi-newton
+        "micro_steps": (int, 0),  # micro steps per macro iteration; 0: the scheme's (staggered 10, quasi-newton 100)
+        "ramp_steps": (int, 10),  # quasi-newton: the RVEs' F moves to its new value in runs of this many steps
+        "anderson_depth": (int, 3),  # quasi-newton: secants kept by the Anderson mixing
+        "measure_floor": (bool, False),  # relax every RVE alone after each load step's ΔF (rvelab.fe2.floor)
     },
 }
 
@@ -79,15 +85,25 @@ FE2_RULES = {
         "alpha0": number(ge=0),
         "dt_max": number(gt=0),
         "tol": number(gt=0, lt=1),
+        "residual_tol": number(gt=0, lt=1, why="|r| / |f_int| that ends a quasi-newton load step"),
         "min_iterations": count(0),
         "max_iterations": count(1),
         "damping": choice("underwood", "thesis"),
     },
     "coupling": {
         "scheme": choice(*SCHEMES),
-        "micro_steps": count(1),
+        "micro_steps": count(0),
+        "ramp_steps": count(1),
+        "anderson_depth": count(0),
+        "measure_floor": Rule(lambda v: True, "true or false"),
     },
 }
+
+def micro_steps(scene):
+    """Micro steps per macro iteration of ``scene``: ``[coupling] micro_steps``, or the scheme's default."""
+    c = scene["coupling"]
+    return c["micro_steps"] or DEFAULT_MICRO_STEPS[c["scheme"]]
+
 
 #: the sections of an FE² scene; ``defaults`` are filled in when absent
 FE2_SECTIONS = {"required": ("scene", "build", "contact", "micro", "macro"), "allowed": ("coupling", "output"),
@@ -159,6 +175,6 @@ def check(s, fail):
         fail(f"[micro] max_outside (the fraction of an RVE's particles that may lie outside its "
              f"frame box) must be in (0, 1], got {mi['max_outside']}")
     if c["scheme"] not in SCHEMES:
-        fail(f"[coupling] scheme must be nested or staggered, got {c['scheme']!r}")
-    if c["micro_steps"] < 1:
-        fail(f"[coupling] micro_steps must be >= 1, got {c['micro_steps']}")
+        fail(f"[coupling] scheme must be one of {', '.join(SCHEMES)}, got {c['scheme']!r}")
+    if c["micro_steps"] < 0:
+        fail(f"[coupling] micro_steps must be >= 1 (or 0: the scheme's default), got {c['micro_steps']}")

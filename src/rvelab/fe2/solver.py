@@ -12,6 +12,10 @@ coupling schemes:
   steps only, so both scales relax together; the load step ends when the
   macro criterion holds and every RVE's E_kin / E_kin,max (the maximum over
   the load step) is below the micro tolerance as well.
+* ``quasi-newton``: as staggered, but the macro scale has no dynamics: each
+  iteration moves it by the elastically preconditioned residual with
+  Anderson mixing (:mod:`rvelab.fe2.quasi_newton`), from a predictor; the
+  macro criterion is |r| <= ``[macro] residual_tol`` |f_int|.
 
 After every load step the step's record is appended to the result file and
 the state is checkpointed there (``/checkpoint``: macro displacements,
@@ -29,8 +33,11 @@ from rvelab.extras import require
 from rvelab.fe2 import microstructure
 from rvelab.fe2.comm import self_communicator, world
 from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
-from rvelab.fe2.farm import MicroSettings, RVEFarm
+from rvelab.fe2.farm import MicroSettings, RVEFarm, legacy_groups
+from rvelab.fe2.floor import floor_steps
 from rvelab.fe2.problems import make_problem
+from rvelab.fe2.scene import micro_steps
+from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
 from rvelab.lifecycle import check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
 
 GROUP = "fe2"
@@ -86,7 +93,8 @@ class FE2Run:
     def __init__(self, scene, out, work, comm, resume, say, paths=None):
         self.scene, self.out, self.work, self.comm, self.say = scene, out, work, comm, say
         m, c = scene["macro"], scene["coupling"]
-        self.macro, self.scheme, self.micro_steps = m, c["scheme"], c["micro_steps"]
+        self.macro, self.scheme = m, c["scheme"]
+        self.micro_steps = micro_steps(scene)
         self.problem = make_problem(m)
         mesh = self.mesh = self.problem.mesh
         self.mass = mesh.lumped_mass(m["density"])
@@ -95,15 +103,27 @@ class FE2Run:
         self.dr = DynamicRelaxation(self.mass, self.free, m["alpha0"], m["dt_max"], m["damping"], self.stable)
         self.res = None
         self.farm = None
+        self.qn = None
         self.trace = 0  # print the relaxation every so many macro iterations (0: quiet)
 
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
         self.stable.modulus = ref.modulus
+        if self.scheme == "quasi-newton":
+            lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
+            self.qn = QuasiNewton(elastic_stiffness(mesh, lam, mu), self.free, self.problem.prescribed,
+                                  c["anderson_depth"])
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
         per = scene["micro"]["rves_per_instance"]
+        sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
         self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per,
-                            restart=None if checkpoint is None else checkpoint["blobs"])
+                            restart=None if checkpoint is None else checkpoint["blobs"], group_sizes=sizes)
+        if checkpoint is not None:  # the F the instances' restart files hold, where the next ramp starts
+            self.farm.set_F(checkpoint["F"])
+        self.ref_rve, self.per_instance = ref.rve, per
+        self.measure_floor = bool(c["measure_floor"])
+        # this rank's instances at the start of the current load step (the floor's starting states)
+        self.step_start_blobs = None if checkpoint is None else {g: checkpoint["blobs"][g] for g in self.farm.mine}
         self.snapshots = self._snapshot_points(scene["output"]["rve_snapshots"])
         if comm.rank == 0:
             from rvelab.results import ResultFile
@@ -187,7 +207,7 @@ class FE2Run:
     # -- the loop -------------------------------------------------------------------
     def run(self):
         if self.first == 0:
-            t0 = time.perf_counter()
+            t0, self.cpu0 = time.perf_counter(), time.process_time()
             self.farm.set_F(np.broadcast_to(np.eye(3), (self.mesh.npoints, 3, 3)))
             steps, ok = self.farm.relax()
             self.F_last = self.mesh.deformation_gradients(self.state.d)
@@ -196,10 +216,67 @@ class FE2Run:
             self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
             self.first = 1
         for k in range(self.first, self.problem.steps + 1):
-            self._load_step(k)
+            if self.scheme == "quasi-newton":
+                self._quasi_newton_step(k)
+            else:
+                self._load_step(k)
+
+    def _macro_F(self, k, it):
+        """F at every sampling point from the current displacements (a safe point to stop first)."""
+        check_interrupt()
+        F = self.mesh.deformation_gradients(self.state.d)
+        check_deformation(F, self.mesh.per_element,
+                          f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
+        return F
+
+    def _internal_force(self, k, it, F):
+        """f_int from the RVEs' stresses under ``F`` (kept as the last F and P)."""
+        P = self.farm.first_piola()
+        self.F_last, self.P_last = F, P
+        fint = self.mesh.internal_force(P)
+        if not np.all(np.isfinite(fint)):
+            raise RVEError(f"scene {self.scene.name}: load step {k}, macro iteration {it}: "
+                           f"an RVE returned a non-finite stress")
+        return fint
+
+    def _micro_check(self, micro_max):
+        """Every RVE's E_kin against the largest any RVE had in this load step (an RVE the step
+        barely excited has nothing to relax); returns (ok, updated maxima, the ratio)."""
+        ke = self.farm.kinetic_energies()
+        micro_max = np.maximum(micro_max, ke)
+        top = micro_max.max()
+        ratio = float(ke.max() / top) if top > 0 else 0.0
+        return ratio <= self.micro.tol, micro_max, ratio
+
+    def _quasi_newton_step(self, k):
+        """Load step ``k`` of the quasi-newton scheme: predictor, then preconditioned iterations."""
+        t0, self.cpu0 = time.perf_counter(), time.process_time()
+        p, s, m = self.problem, self.state, self.macro
+        d_now = s.d.copy()
+        fext = p.external(k)
+        s.d = self.qn.predict(d_now, p.values(k), fext - self.mesh.internal_force(self.P_last),
+                              p.values(k) - p.values(k - 1))
+        self.qn.start()
+        micro_total, micro_max = 0, np.zeros(self.mesh.npoints)
+        converged, ratio = False, 1.0
+        for it in range(1, m["max_iterations"] + 1):
+            F = self._macro_F(k, it)
+            micro_total += self.farm.ramp_to(F, self.micro_steps, self.scene["coupling"]["ramp_steps"])
+            fint = self._internal_force(k, it, F)
+            r = fext - fint
+            ratio = self.qn.residual_norm(r) / max(np.linalg.norm(fint), np.finfo(float).tiny)
+            micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
+            at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
+            if self.trace and it % self.trace == 0:
+                self.say(f"  it {it}: |r|/|f_int| {ratio:.3e}  micro {micro_ratio:.3e}")
+            if (ratio <= m["residual_tol"] or at_rest) and micro_ok:
+                converged = True
+                break
+            s.d = self.qn.update(s.d, r)
+        self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
 
     def _load_step(self, k):
-        t0 = time.perf_counter()
+        t0, self.cpu0 = time.perf_counter(), time.process_time()
         p, s, m = self.problem, self.state, self.macro
         s.d = p.guess(k, s.d).copy()
         s.d[p.prescribed] = p.values(k)
@@ -210,22 +287,14 @@ class FE2Run:
         micro_total, micro_max, micro_ok = 0, np.zeros(self.mesh.npoints), True
         converged, ratio = False, 1.0
         for it in range(1, m["max_iterations"] + 1):
-            check_interrupt()
-            F = self.mesh.deformation_gradients(s.d)
-            check_deformation(F, self.mesh.per_element,
-                              f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
+            F = self._macro_F(k, it)
             self.farm.set_F(F)
             if self.scheme == "nested":
                 steps, _ = self.farm.relax()  # an RVE at max_steps still returns its stress
             else:
                 steps = self.farm.advance(self.micro_steps)
             micro_total += steps
-            P = self.farm.first_piola()
-            self.F_last, self.P_last = F, P
-            fint = self.mesh.internal_force(P)
-            if not np.all(np.isfinite(fint)):
-                raise RVEError(f"scene {self.scene.name}: load step {k}, macro iteration {it}: "
-                               f"an RVE returned a non-finite stress")
+            fint = self._internal_force(k, it, F)
             ek = self.dr.update(s, fext - fint)
             s.kinetic_max = max(s.kinetic_max, ek)
             ratio = ek / s.kinetic_max if s.kinetic_max > 0 else 0.0
@@ -233,15 +302,11 @@ class FE2Run:
                 raise RVEError(f"scene {self.scene.name}: the macro relaxation diverged at load step {k} "
                                f"(E_kin = {ek:.3g}); lower [macro] dt_max ({m['dt_max']}) or raise density")
             if self.scheme == "staggered":
-                ke = self.farm.kinetic_energies()
-                micro_max = np.maximum(micro_max, ke)
-                # every RVE against the largest kinetic energy any RVE had in this load step:
-                # an RVE the step barely excited has nothing to relax
-                micro_ok = bool(ke.max() <= self.micro.tol * micro_max.max())
+                micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
             # a state already in equilibrium moves at round-off level (a patch test)
             at_rest = np.max(np.abs((fext - fint)[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
-                mr = float(ke.max() / micro_max.max()) if self.scheme == "staggered" else 0.0
+                mr = micro_ratio if self.scheme == "staggered" else 0.0
                 self.say(f"  it {it}: E_kin/E_max {ratio:.3e}  micro {mr:.3e}  alpha {s.alpha:.3g}  "
                          f"dt {s.dt:.3g}  |r| {np.max(np.abs((fext - fint)[self.free])):.3g}")
             if (it >= m["min_iterations"] and ratio <= m["tol"] or at_rest) and micro_ok:
@@ -259,14 +324,24 @@ class FE2Run:
         positions = self.farm.positions(self.snapshots) if len(self.snapshots) else None
         outputs = self.farm.outputs()
         outside = self.farm.outside()
-        blobs = self.farm.restart_blobs()
+        mine = self.farm.own_restart_blobs()
+        blobs = self.farm.restart_blobs(mine)
+        floor = self._floor(k)
+        self.step_start_blobs = mine
+        # CPU seconds of every rank in this load step: a rank that waits asleep uses less than the wall time
+        cpu = self.comm.gather(time.process_time() - self.cpu0, root=0)
         if self.comm.rank == 0:
             record = {"F": self.F_last, "P": self.P_last, "sigma": outputs.sigma,
                       "volume": outputs.volume, "d": s.d, "macro_iterations": iterations,
                       "micro_steps": micro, "converged": float(converged), "kinetic_ratio": ratio,
                       "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0,
+                      "rank_cpu_time": np.asarray(cpu, dtype=float),
                       "rve_outside": outside}
             record.update(measures)
+            if floor is not None:  # row 0 (the start) has no increment: floor 0, ratio nan
+                total = int(floor.sum())
+                record.update(floor_steps=total, floor_ratio=micro / total if total else float("nan"),
+                              rve_floor_steps=floor)
             if positions is not None:
                 record["rve_positions"] = positions
             with self.res.step() as h5:  # the step's record and its checkpoint, or neither
@@ -274,9 +349,20 @@ class FE2Run:
                 self._write_checkpoint(h5, k, blobs)
             self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
                      f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro}  "
+                     + (f"(floor {int(floor.sum())}, ratio {micro / floor.sum():.2f})  "
+                        if floor is not None and floor.sum() else "") +
                      f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
         check_rves_together(outside, self.farm.natoms, self.scene["micro"]["max_outside"], self.farm.F,
                             self.mesh.per_element, f"scene {self.scene.name}, load step {k}")
+
+    def _floor(self, k):
+        """The floor of load step ``k`` (:mod:`rvelab.fe2.floor`), per RVE; None when not measured."""
+        if not self.measure_floor:
+            return None
+        if k == 0:
+            return np.zeros(self.mesh.npoints, dtype=int)
+        return floor_steps(self.ref_rve, self.micro, self.work, self.comm, self.per_instance, self.mesh.npoints,
+                           self.step_start_blobs, self.F_last, [len(g) for g in self.farm.groups])
 
     # -- checkpoints ----------------------------------------------------------------
     def _write_checkpoint(self, h5, k, blobs):
@@ -287,8 +373,9 @@ class FE2Run:
         g = h5.create_group("checkpoint")
         for name, value in (("d", s.d), ("v", s.v), ("F", self.F_last), ("P", self.P_last)):
             g.create_dataset(name, data=value)
+
         g.attrs.update(step=k, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max, modulus=self.stable.modulus,
-                       instances=len(blobs))
+                       instances=len(blobs), group_sizes=[len(grp) for grp in self.farm.groups])
         for i, blob in enumerate(blobs):
             g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
 
@@ -306,6 +393,7 @@ class FE2Run:
                       "state": DRState(d=g["d"][()], v=g["v"][()], alpha=float(a["alpha"]), dt=float(a["dt"]),
                                        kinetic_max=float(a["kinetic_max"])),
                       "F": g["F"][()], "P": g["P"][()],
+                      "group_sizes": [int(n) for n in a["group_sizes"]] if "group_sizes" in a else None,
                       "blobs": [g[f"instance-{i}"][()].tobytes() for i in range(int(a["instances"]))]}
         return self.comm.bcast(ck, root=0)
 
@@ -314,6 +402,11 @@ class FE2Run:
             self.farm.close()
         if self.res is not None:
             self.res.close()
+
+
+def reference_tangent_missing(scene):
+    raise SetupError(f"scene {scene.path}: the saved reference RVE predates the quasi-newton scheme (it has no "
+                     f"probed moduli); start the run anew, or resume it with [coupling] scheme = \"staggered\"")
 
 
 def check_deformation(F, per_element, where, min_det):
