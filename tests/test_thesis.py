@@ -68,6 +68,37 @@ def test_report_writes_one_table_and_figure_per_example(quick_results, tmp_path)
     assert text.count("| quantity | thesis | rvelab | holds | note |") == sum(e.quick for e in EXAMPLES) + 1
 
 
+def test_a_report_without_result_files_keeps_every_section_and_relation_from_its_store(quick_results, tmp_path):
+    """The result files are not committed: the report kept in a store (sections, digests, the relations
+    between examples) rebuilds the same document on a machine without them, and a digest holds the
+    same load-step arrays as its result file at a fraction of its size."""
+    import numpy as np
+
+    from rvelab.thesis.relations import Result
+    from rvelab.thesis.report import write_report
+    from rvelab.thesis.stored import Store
+
+    out, _ = quick_results
+    store = Store(tmp_path / "store")
+    first, rows, compared = write_report(out, tmp_path / "a.md", tmp_path / "figures", quick=True, store=store)
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (store.dir / "between.json").unlink()  # the relations between examples must come from the digests
+    second, rows2, compared2 = write_report(empty, tmp_path / "b.md", tmp_path / "figures2", quick=True,
+                                            store=Store(tmp_path / "store"))
+    assert rows2 == {} and not list((tmp_path / "figures2").glob("*.png"))  # nothing rendered anew
+    kept = [ln for ln in second.read_text().splitlines() if not ln.startswith("*Kept from the report")]
+    assert [ln for ln in kept if ln] == [ln for ln in first.read_text().splitlines() if ln]
+    metals = [r for r in compared2 if r.relation == "softer_in_shear"]
+    assert len(metals) == 6 and metals == [r for r in compared if r.relation == "softer_in_shear"]
+    for raw in out.glob("sc-4631-*-quick.h5"):  # the metals' relation came from their digests
+        digest = Result(store.dir / raw.name)
+        assert digest.digest and not Result(raw).digest
+        assert raw.stat().st_size > 3 * digest.path.stat().st_size
+        for c, g in Result(raw).groups.items():
+            assert all(np.array_equal(g[k], digest.groups[c][k]) for k in g), (raw.name, c)
+
+
 def test_a_seed_variant_is_the_scene_with_another_seed_and_name(tmp_path):
     e = EXAMPLES[-1]
     path = scene_path(e, tmp_path, seed=7)

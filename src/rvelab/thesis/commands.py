@@ -46,7 +46,7 @@ def cmd_run(args):
         return 1
     if not args.quick or args.equilibrium:
         return 0
-    rows, compared, _ = tables(results, quick=True, examples=_selected(args.example, True))
+    rows, compared, _, _ = tables(results, quick=True, examples=_selected(args.example, True))
     bad = failed_checks(rows, compared, QUICK_CHECKS)
     for name, table in list(rows.items()) + [("between examples", compared)]:
         for row in table:
@@ -60,8 +60,13 @@ def cmd_run(args):
 
 
 def cmd_report(args):
+    from rvelab.thesis.stored import DEFAULT_STORE, Store
+
     intro = Path(args.intro).read_text() if args.intro else ""
-    doc, rows, compared = write_report(args.results, args.doc, args.figures, quick=args.quick, intro=intro)
+    where = args.store or (None if args.quick else DEFAULT_STORE)
+    store = Store(where) if where and where != "none" else None
+    doc, rows, compared = write_report(args.results, args.doc, args.figures, quick=args.quick, intro=intro,
+                                       store=store)
     print(f"wrote {doc} ({sum(len(t) for t in rows.values()) + len(compared)} rows, "
           f"{len(rows)} examples with results)")
     return 0
@@ -90,4 +95,6 @@ def add_parser(sub):
     rep.add_argument("--figures", default="doc/figures")
     rep.add_argument("--intro", help="Markdown file to put before the examples")
     rep.add_argument("--quick", action="store_true", help="report the quick variants' results")
+    rep.add_argument("--store", help="directory of the kept sections, digests and relations between examples "
+                                     "(default benchmarks/summaries/thesis; none with --quick; 'none': keep nothing)")
     rep.set_defaults(func=cmd_report)

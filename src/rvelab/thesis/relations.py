@@ -32,8 +32,13 @@ class Result:
             self.kind = str(h5.attrs.get("kind", "granular"))
             self.groups = {c: {k: h5[c][k][:] for k in h5[c] if k not in ("relaxation", "configuration")}
                            for c in "DPS" if c in h5}
+            self.digest = "digest_of" in h5.attrs  # a stored digest (rvelab.thesis.stored), not a run's file
+            stored = h5.attrs.get("summary")
         summary = self.path.with_suffix(".work") / "summary.json"  # written by the run beside its restarts
-        self.summary = json.loads(summary.read_text()) if summary.exists() else {}
+        if stored is not None:
+            self.summary = json.loads(stored)
+        else:
+            self.summary = json.loads(summary.read_text()) if summary.exists() else {}
 
     @property
     def complete(self):
@@ -78,6 +83,8 @@ class Result:
     def relaxation(self, c, k):
         """(relaxation step, E_kin) after each chunk of load step ``k`` under ``c``."""
         with h5py.File(self.path, "r") as h5:
+            if "relaxation" not in h5[c]:  # a digest keeps no histories
+                return np.empty((0, 2))
             return h5[c]["relaxation"][f"{k:05d}"][:]
 
     def volume_density(self, c):

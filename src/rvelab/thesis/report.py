@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from rvelab.thesis.examples import COMPARISONS, EXAMPLES, GROUPS
+from rvelab.thesis.examples import BY_NAME, COMPARISONS, EXAMPLES, GROUPS
 from rvelab.thesis.figure_style import COLORS, finish
 from rvelab.thesis.relations import Result, compare, compare_groups, criteria, rows_of
 from rvelab.thesis.runs import equilibrium_file, result_files, status
+from rvelab.thesis.stored import between_key
 
 
 
@@ -116,9 +117,11 @@ def load(example, results_dir, quick=False):
     return [r for r in (Result(f) for f in result_files(example, results_dir, quick)) if r.complete]
 
 
-def tables(results_dir, quick=False, examples=None):
+def tables(results_dir, quick=False, examples=None, store=None):
     """{example name: rows} and the comparison rows, from the result files there are (of ``examples``,
-    default all of :data:`rvelab.thesis.examples.EXAMPLES`)."""
+    default all of :data:`rvelab.thesis.examples.EXAMPLES`); with a ``store``
+    (:class:`rvelab.thesis.stored.Store`) the relations between examples fall back on its digests and
+    stored rows. Also returns the complete runs found per example and the comparisons computed now."""
     examples = EXAMPLES if examples is None else examples
     found = {e.name: load(e, results_dir, quick) for e in examples}
     out = {e.name: rows_of(e, found[e.name]) for e in examples if found[e.name]}
@@ -126,16 +129,41 @@ def tables(results_dir, quick=False, examples=None):
         eq = equilibrium_file(e, results_dir, quick)
         if eq and found[e.name]:
             out[e.name] += criteria(found[e.name][0], Result(eq))
-    compared = []
+    computed, by_key = _between(found, store, quick)
+    return out, [row for rows in by_key.values() for row in rows], found, computed
+
+
+def _between(found, store, quick=False):
+    """({key: rows} computed now, {key: rows} to report: computed, else stored) of the relations between
+    examples; the inputs are the complete runs found, else the store's digests."""
+    digests = {}
+
+    def runs(name):
+        if found.get(name):
+            return found[name]
+        if store is None or name not in BY_NAME:
+            return None
+        if name not in digests:
+            digests[name] = load(BY_NAME[name], store.dir, quick)
+        return digests[name]
+
+    stored = store.between() if store is not None else {}
+    computed, report = {}, {}
     for first, second, relation in GROUPS:
-        a, b = ({n: found.get(n) for n in names} for names in (first, second))
+        key = between_key(relation, first, second)
+        a, b = ({n: runs(n) for n in names} for names in (first, second))
         if all(a.values()) and all(b.values()):
-            compared += compare_groups(relation, a, b)
+            computed[key] = report[key] = compare_groups(relation, a, b)
+        elif key in stored:
+            report[key] = stored[key]
     for larger, smaller, relation in COMPARISONS:
-        a, b = found.get(larger), found.get(smaller)
+        key = between_key(relation, larger, smaller)
+        a, b = runs(larger), runs(smaller)
         if a and b and all(r.constraints == a[0].constraints for r in a + b):  # runs not yet complete wait
-            compared += compare(relation, found[larger], found[smaller])
-    return out, compared, found
+            computed[key] = report[key] = compare(relation, a, b)
+        elif key in stored:
+            report[key] = stored[key]
+    return computed, report
 
 
 def _has_dump(result):
@@ -150,41 +178,63 @@ def _relative(path, doc):
         return Path(path).resolve()
 
 
-def write_report(results_dir, doc, figures, quick=False, intro=""):
-    """Write ``doc`` (Markdown) and one figure per example with results into ``figures``."""
+def write_report(results_dir, doc, figures, quick=False, intro="", store=None):
+    """Write ``doc`` (Markdown) and one figure per example with results into ``figures``.
+
+    With a ``store`` (:class:`rvelab.thesis.stored.Store`), an example rendered from its result files
+    leaves its section and digests there, and one without result files is reported from them."""
     doc, figures = Path(doc), Path(figures)
-    rows, compared, found = tables(results_dir, quick)
+    rows, compared, found, computed = tables(results_dir, quick, store=store)
     lines = [intro.rstrip(), ""] if intro else []
     for e in (e for e in EXAMPLES if e.quick or not quick):
-        results = found[e.name]
-        lines += [f"## {e.section} `{e.name}`: {e.title} ({e.figures})", ""]
-        if not results:
-            lines += [f"No complete run yet (`rvelab thesis run {e.name}`); status: "
+        results, name = found[e.name], e.name + ("-quick" if quick else "")
+        if results:
+            section = _section(e, results, rows[e.name], results_dir, doc, figures, quick)
+            if store is not None:
+                store.save_section(name, section)
+                for r in results:
+                    store.write_digest(r)
+            lines += section
+        elif store is not None and store.section(name):
+            kept = store.section(name)
+            lines += kept[:2] + [f"*Kept from the report of its run (`{store.dir}/{name}.md`): its result files "
+                                 f"are not on the machine that wrote this report.*", ""] + kept[2:] + [""]
+        else:
+            lines += [f"## {e.section} `{e.name}`: {e.title} ({e.figures})", "",
+                      f"No complete run yet (`rvelab thesis run {e.name}`); status: "
                       f"{status(e, results_dir, quick)}.", ""]
-            continue
-        seeds = [r.scene["scene"]["seed"] for r in results]
-        lines += [f"Scene `rvelab/scenes/thesis/{e.name}{'-quick' if quick else ''}.toml`; seeds {seeds}; "
-                  f"wall time per constraint {_wall(results)}; status: {status(e, results_dir, quick)}.", ""]
-        lines += _table(rows[e.name]) + [""]
-        png = figure(e, results, figures / f"thesis-{e.name}{'-quick' if quick else ''}.png")
-        lines += [f"![{e.name}]({_relative(png, doc)})", ""]
-        if e.states and _has_dump(results[0]):  # MD: site energies, centrosymmetry, fluctuations
-            from rvelab.thesis.structure_figures import structure_figure
-
-            c = "S" if "S" in results[0].groups else results[0].constraints[0]
-            png = structure_figure(e, results[0], c, figures / f"thesis-{e.name}{'-quick' if quick else ''}-structure.png")
-            lines += [f"![{e.name} structure]({_relative(png, doc)})", ""]
-        if results[0].dimension == 2 and results[0].kind == "granular":  # Fig. 38: roses at its states
-            from rvelab.plot_grains import plot_roses
-
-            roses = plot_roses(results[0].path, figures / f"thesis-{e.name}{'-quick' if quick else ''}-roses.png")
-            if roses:
-                lines += [f"![{e.name} roses]({_relative(roses, doc)})", ""]
+    if store is not None and computed:
+        store.save_between({**store.between(), **computed})
     if compared:
         lines += ["## Between examples", ""] + _table(compared) + [""]
     doc.parent.mkdir(parents=True, exist_ok=True)
     doc.write_text("\n".join(lines))
     return doc, rows, compared
+
+
+def _section(e, results, rows, results_dir, doc, figures, quick):
+    """The Markdown lines of example ``e``'s section from its complete ``results``; draws its figures."""
+    suffix = "-quick" if quick else ""
+    seeds = [r.scene["scene"]["seed"] for r in results]
+    lines = [f"## {e.section} `{e.name}`: {e.title} ({e.figures})", "",
+             f"Scene `rvelab/scenes/thesis/{e.name}{suffix}.toml`; seeds {seeds}; "
+             f"wall time per constraint {_wall(results)}; status: {status(e, results_dir, quick)}.", ""]
+    lines += _table(rows) + [""]
+    png = figure(e, results, figures / f"thesis-{e.name}{suffix}.png")
+    lines += [f"![{e.name}]({_relative(png, doc)})", ""]
+    if e.states and _has_dump(results[0]):  # MD: site energies, centrosymmetry, fluctuations
+        from rvelab.thesis.structure_figures import structure_figure
+
+        c = "S" if "S" in results[0].groups else results[0].constraints[0]
+        png = structure_figure(e, results[0], c, figures / f"thesis-{e.name}{suffix}-structure.png")
+        lines += [f"![{e.name} structure]({_relative(png, doc)})", ""]
+    if results[0].dimension == 2 and results[0].kind == "granular":  # Fig. 38: roses at its states
+        from rvelab.plot_grains import plot_roses
+
+        roses = plot_roses(results[0].path, figures / f"thesis-{e.name}{suffix}-roses.png")
+        if roses:
+            lines += [f"![{e.name} roses]({_relative(roses, doc)})", ""]
+    return lines
 
 
 def failed_checks(rows, compared, checks):

@@ -1,0 +1,89 @@
+"""What ``rvelab thesis report`` keeps of a run once its result files are gone.
+
+The full runs take hours and their result files (restarts, configurations,
+dumps) are not committed, so a report rebuilt on another machine would lose
+every example not run there again. The report therefore keeps, in a store
+directory that is committed (default ``benchmarks/summaries/thesis``):
+
+* ``<example>.md``: the example's section as last rendered from its result
+  files (table, run line, figure links; the figures are in ``doc/figures``);
+* ``<stem>.h5``: a digest of each complete result file, its load-step arrays
+  (F, σ̄, coordination, relaxation steps, wall time, ...) and scene, without the
+  relaxation histories, configurations and dumps: tens of kilobytes, enough
+  for the relations between examples;
+* ``between.json``: the rows of every relation between examples, by relation
+  and example names, for those whose inputs are neither on disk nor digested.
+
+An example with complete result files is always rendered from them and its
+stored section and digests are replaced.
+"""
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+from rvelab.thesis.rows import Row
+
+DEFAULT_STORE = Path("benchmarks") / "summaries" / "thesis"
+_SKIP = ("relaxation", "configuration")  # per-chunk histories and particle states: raw data
+
+
+class Store:
+    """The committed summaries of the thesis runs in ``directory``."""
+
+    def __init__(self, directory):
+        self.dir = Path(directory)
+
+    # -- sections ------------------------------------------------------------------
+    def section(self, name):
+        """The stored Markdown lines of example ``name``'s section, or None."""
+        f = self.dir / f"{name}.md"
+        return f.read_text().splitlines() if f.exists() else None
+
+    def save_section(self, name, lines):
+        self.dir.mkdir(parents=True, exist_ok=True)
+        (self.dir / f"{name}.md").write_text("\n".join(lines).rstrip() + "\n")
+
+    # -- digests -------------------------------------------------------------------
+    def write_digest(self, result):
+        """A digest of ``result`` (a :class:`rvelab.thesis.relations.Result` of a complete run) as
+        ``<its stem>.h5`` in the store; returns its path."""
+        import h5py
+
+        self.dir.mkdir(parents=True, exist_ok=True)
+        out = self.dir / result.path.name
+        tmp = out.with_suffix(".h5.new")
+        with h5py.File(result.path, "r") as src, h5py.File(tmp, "w") as dst:
+            for k, v in src.attrs.items():
+                dst.attrs[k] = v
+            dst.attrs["digest_of"] = result.path.name
+            dst.attrs["summary"] = json.dumps(result.summary)
+            for c in result.groups:
+                g = dst.create_group(c)
+                for k, v in src[c].attrs.items():
+                    g.attrs[k] = v
+                for k in src[c]:
+                    if k not in _SKIP:
+                        data = src[c][k][()]
+                        g.create_dataset(k, data=data, **({"compression": "gzip"} if getattr(data, "size", 1) > 16
+                                                          else {}))
+        tmp.replace(out)
+        return out
+
+    # -- relations between examples ----------------------------------------------------
+    def between(self):
+        """{key: [Row]} of the stored relations between examples."""
+        f = self.dir / "between.json"
+        if not f.exists():
+            return {}
+        return {k: [Row(**r) for r in rows] for k, rows in json.loads(f.read_text()).items()}
+
+    def save_between(self, rows_by_key):
+        self.dir.mkdir(parents=True, exist_ok=True)
+        data = {k: [asdict(r) for r in rows] for k, rows in rows_by_key.items()}
+        (self.dir / "between.json").write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+
+
+def between_key(relation, *names):
+    """The key of a relation between examples: ``relation: name, name | name, ...``."""
+    return f"{relation}: " + " | ".join(", ".join(n) if isinstance(n, (tuple, list)) else n for n in names)
