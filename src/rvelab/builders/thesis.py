@@ -48,6 +48,15 @@ GRANULAR = {
         "rve": {"shape": "cell", "wave": (0.08, 0.08)},
         "thesis": {"atoms": 187, "frame": 54, "porosity": 0.17, "volume": 262440.0},
     },
+    "discs-219": {
+        "section": "6.3.1",
+        "description": "the FE² RVE of 6.3: a 2D rectangular periodic RVE of discs, radii 39-71, "
+                       "|V| = 2078160.21, rho = 0.82 (thesis: 219 circular particles, 56 on the frame, 30 links)",
+        "packing": {"grains": "round", "dimension": 2, "n": 190, "radii": (39.0, 71.0), "packing_fraction": 0.82,
+                    "volume": 2078160.21},
+        "rve": {"shape": "cell"},
+        "thesis": {"atoms": 219, "frame": 56, "links": 30, "porosity": 0.18, "volume": 2078160.21},
+    },
     "ellipses-256": {
         "section": "5.3.1",
         "description": "2D rectangular periodic RVE of ellipses, |V| = 387576.34, rho = 0.84",

@@ -44,20 +44,34 @@ class MicroSettings:
     max_steps: int  # per relaxation
     contact: list  # pair_style / pair_coeff lines
     penalty: tuple = ()
+    skin: float = 0.1  # neighbour skin (length)
+    weak_contact: list = ()  # pair lines of the RVEs of class 1 (a weakened band, [micro] weak_friction_angle)
 
 
-def instance_groups(count, per_instance, sizes=None):
-    """Contiguous index ranges of the RVEs of every instance: as few instances as
-    ``per_instance`` allows, their sizes as equal as possible (so the ranks' shares are), or
-    the given ``sizes`` (a checkpoint's)."""
+def instance_groups(count, per_instance, sizes=None, classes=None):
+    """The RVE indices of every instance: as few instances as ``per_instance`` allows, their
+    sizes as equal as possible (so the ranks' shares are), or the given ``sizes`` (a
+    checkpoint's). RVEs of another ``classes`` value (their own contact law) get instances of
+    their own; the indices run in class order (stable), so without classes the groups are
+    contiguous ranges."""
     if per_instance <= 0:
         raise SetupError(f"fe2 farm: rves_per_instance must be >= 1, got {per_instance}")
+    classes = np.zeros(count, dtype=int) if classes is None else np.asarray(classes, dtype=int)
+    order = np.argsort(classes, kind="stable")
     if sizes is None:
-        return [g for g in np.array_split(np.arange(count), -(-count // per_instance))]
+        out = []
+        for c in np.unique(classes):
+            members = order[classes[order] == c]
+            out += list(np.array_split(members, -(-len(members) // per_instance)))
+        return out
     if sum(sizes) != count:
         raise SetupError(f"fe2 farm: instance sizes {list(sizes)} do not add up to the {count} RVEs")
     edges = np.cumsum([0] + list(sizes))
-    return [np.arange(a, b) for a, b in zip(edges[:-1], edges[1:])]
+    groups = [order[a:b] for a, b in zip(edges[:-1], edges[1:])]
+    if any(len(np.unique(classes[g])) > 1 for g in groups):
+        raise SetupError(f"fe2 farm: instance sizes {list(sizes)} mix RVEs of different contact laws; "
+                         f"the checkpoint was written for another weak band")
+    return groups
 
 
 def legacy_groups(count, per_instance):
@@ -92,13 +106,18 @@ class RVEFarm:
         Name of the instances' subdirectories of ``work``.
     group_sizes : list of int or None
         RVEs per instance (a checkpoint's); default: balanced (:func:`instance_groups`).
+    classes : (count,) int array or None
+        1 for the RVEs with ``micro.weak_contact`` (a weakened band), 0 for the others.
     """
 
     def __init__(self, rve, count, micro, work, comm, per_instance, restart=None, prefix="instance",
-                 group_sizes=None):
+                 group_sizes=None, classes=None):
         self.count, self.micro, self.comm = int(count), micro, comm
         self.natoms = rve.natoms
-        self.groups = instance_groups(self.count, int(per_instance), group_sizes)
+        self.classes = np.zeros(self.count, dtype=int) if classes is None else np.asarray(classes, dtype=int)
+        if self.classes.any() and not len(micro.weak_contact):
+            raise SetupError("fe2 farm: RVEs of class 1 (a weak band) need micro.weak_contact")
+        self.groups = instance_groups(self.count, int(per_instance), group_sizes, self.classes)
         self.mine = owned(self.groups, comm.rank, comm.size)
         self.work, self.prefix = Path(work), prefix
         layouts = self._layout(rve, restart is not None)
@@ -155,11 +174,13 @@ class RVEFarm:
 
         m = self.micro
         where = f"fe2 farm, instance {g}" + (" (from checkpoint)" if restart is not None else "")
-        rve = LammpsRVE("P", frame, data=data, restart=restart, granular=True, interactions=m.contact,
-                        timestep=m.timestep, neighbor=0.1, penalty=m.penalty, fix_id=FIX, penalty_energy=False,
+        contact = m.weak_contact if self.classes[self.groups[g][0]] else m.contact
+        rve = LammpsRVE("P", frame, data=data, restart=restart, granular=True, interactions=contact,
+                        timestep=m.timestep, neighbor=m.skin, penalty=m.penalty, fix_id=FIX, penalty_energy=False,
                         comm=self_communicator(self.comm), where=where)
-        rve.command([f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}",
-                     "compute rvelab_ke all ke/atom", "compute rvelab_erot all erotate/sphere/atom"])
+        rve.command([f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}", "compute rvelab_ke all ke/atom"])
+        if rve.particles != "ellipse":  # ellipses: their own inertia, kinetic_energies()
+            rve.command("compute rvelab_erot all erotate/sphere/atom")
         return rve
 
     def _start(self, g, data, frame):
@@ -243,9 +264,14 @@ class RVEFarm:
             lmp = rve.lmp
             n = lmp.extract_setting("nlocal")
             tags = np.asarray(lmp.numpy.extract_atom("id"))[:n]
-            ke = np.zeros(n)
-            for c in ("rvelab_ke", "rvelab_erot"):
-                ke += np.asarray(lmp.numpy.extract_compute(c, LMP_STYLE_ATOM, LMP_TYPE_VECTOR))[:n]
+            ke = np.array(lmp.numpy.extract_compute("rvelab_ke", LMP_STYLE_ATOM, LMP_TYPE_VECTOR)[:n])
+            if rve.particles == "ellipse":  # (1/2) I w_z^2 with the ellipse's I = m (a^2 + b^2) / 4
+                m = np.asarray(lmp.numpy.extract_atom("rmass"))[:n]
+                ab = np.asarray(lmp.numpy.extract_atom("d2_ellipse"))[:n]
+                wz = np.asarray(lmp.numpy.extract_atom("omega"))[:n, 2]
+                ke += 0.125 * m * (ab ** 2).sum(axis=1) * wz ** 2
+            else:
+                ke += np.asarray(lmp.numpy.extract_compute("rvelab_erot", LMP_STYLE_ATOM, LMP_TYPE_VECTOR))[:n]
             island = (tags - 1) // self.natoms
             mine[g] = np.bincount(island, weights=ke, minlength=len(self.groups[g]))
         out = np.empty(self.count)
@@ -363,7 +389,7 @@ class RVEFarm:
             tags = np.asarray(lmp.numpy.extract_atom("id"))[:n]
             x = np.asarray(lmp.numpy.extract_atom("x"))[:n, :2]
             for k in local:
-                island = k - grp[0]
+                island = int(np.flatnonzero(grp == k)[0])  # its place in the instance
                 sel = (tags - 1) // self.natoms == island
                 order = np.argsort(tags[sel])
                 mine[int(k)] = x[sel][order]

@@ -21,7 +21,7 @@ import numpy as np
 from rvelab.fe2.farm import RVEFarm
 
 
-def floor_steps(rve, micro, work, comm, per_instance, count, start_blobs, F_end, group_sizes):
+def floor_steps(rve, micro, work, comm, per_instance, count, start_blobs, F_end, group_sizes, classes=None):
     """Steps (count,) each RVE needs to relax from its start-of-step state under ``F_end``.
 
     ``start_blobs``: {instance: restart bytes} of this rank's instances at the
@@ -29,7 +29,7 @@ def floor_steps(rve, micro, work, comm, per_instance, count, start_blobs, F_end,
     result is the same on every rank.
     """
     farm = RVEFarm(rve, count, micro, work, comm, per_instance, restart=start_blobs, prefix="floor",
-                   group_sizes=group_sizes)
+                   group_sizes=group_sizes, classes=classes)
     try:
         farm.set_F(F_end)
         farm.relax()

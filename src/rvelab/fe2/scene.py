@@ -17,6 +17,7 @@ DEFAULT_MICRO_STEPS = {"nested": 0, "staggered": 10, "quasi-newton": 100}
 FE2_SCHEMA = {
     "micro": {
         "jam_strain": ((int, float), 0.02),  # isotropic compression that jams the reference RVE
+        "jam_pressure": ((int, float), 0.0),  # > 0: jam instead to this mean pressure (finds the strain)
         "alpha": ((int, float), 10.0),  # fix rve/relax damping, 1/time
         "tol": ((int, float), 1e-4),  # E_kin / E_kin,max per RVE
         "chunk": (int, 50),
@@ -24,6 +25,8 @@ FE2_SCHEMA = {
         "penalty": (list, []),
         "rves_per_instance": (int, 16),
         "max_outside": ((int, float), 0.05),  # fraction of an RVE's particles outside its frame box
+        "skin": ((int, float), 0.1),  # neighbour skin, in the RVE's length unit
+        "weak_friction_angle": ((int, float), 0.0),  # the friction angle in the [macro] weak_band elements
     },
     "macro": {
         "problem": (str, REQUIRED),  # patch | square | biaxial
@@ -33,6 +36,7 @@ FE2_SCHEMA = {
         "ny": (int, 2),
         "element": (str, "P1"),  # P1 | P2
         "F": (list, []),  # patch: [F11, F12, F21, F22]
+        "weak_band": (list, []),  # [x0, y0, angle_deg, half_width]: elements whose centroid is that near the line
         "displacement": ((int, float), 0.0),  # top nodes, vertical (negative: compression)
         "pressure": ((int, float), 0.0),  # lateral confining pressure (positive: compressive)
         "load_steps": (int, REQUIRED),
@@ -59,6 +63,7 @@ FE2_SCHEMA = {
 FE2_RULES = {
     "micro": {
         "jam_strain": number(ge=0, lt=0.5),
+        "jam_pressure": number(ge=0, why="the reference RVE's mean pressure after jamming; 0: jam by jam_strain"),
         "alpha": number(ge=0, why="fix rve/relax damping"),
         "tol": number(gt=0, lt=1),
         "chunk": count(1),
@@ -67,6 +72,8 @@ FE2_RULES = {
         "rves_per_instance": count(1),
         "max_outside": number(gt=0, le=1, why="the fraction of an RVE's particles that may lie outside its "
                                               "frame box"),
+        "skin": number(gt=0, why="the neighbour skin, in the RVE's length unit"),
+        "weak_friction_angle": number(ge=0, lt=90, why="degrees, in the weak band's elements"),
     },
     "macro": {
         "problem": choice(*PROBLEMS),
@@ -76,6 +83,8 @@ FE2_RULES = {
         "ny": count(1),
         "element": choice("P1", "P2"),
         "F": numbers((4,), allowed="[F11, F12, F21, F22] (four numbers)"),
+        "weak_band": numbers((4,), allowed="[x0, y0, angle_deg, half_width] (four numbers): the elements whose "
+                                           "centroid lies within half_width of the line through (x0, y0)"),
         "displacement": number(why="of the top nodes, negative: down"),
         "pressure": number(ge=0, why="confining, positive: compressive; a cohesionless packing carries no "
                                      "tension"),
@@ -110,6 +119,26 @@ FE2_SECTIONS = {"required": ("scene", "build", "contact", "micro", "macro"), "al
                 "defaults": ("coupling", "output")}
 
 
+def _grains(build):
+    """The grains of an FE² RVE: "discs" (LAMMPS spheres), "round" (discs written as ellipses) or "ellipses"."""
+    from rvelab.builders.thesis import GRANULAR
+
+    if build["setup"]:
+        return GRANULAR[build["setup"]]["packing"].get("grains", "discs") if build["setup"] in GRANULAR else "discs"
+    if build["data"]:
+        from rvelab.particle_kinds import data_kind
+
+        try:
+            return "ellipses" if data_kind(build["data"], default="sphere") == "ellipse" else "discs"
+        except OSError:  # a relative or missing file: checked when the RVE is read
+            return None
+    return "ellipses" if build["aspect_ratio"] else "discs"
+
+
+def _grains_source(build):
+    return f"setup {build['setup']!r}" if build["setup"] else ("its data file" if build["data"] else "builder")
+
+
 def check(s, fail):
     """Check the values of an FE² scene ``s`` (sections with defaults filled); ``fail(message)`` raises."""
     b, m, mi, c = s["build"], s["macro"], s["micro"], s["coupling"]
@@ -131,8 +160,22 @@ def check(s, fail):
              f"got {b['dimension']}")
     if b["shape"] != "cell":
         fail(f"[build] shape: the FE² RVEs are periodic (P) and need a periodic cell, got {b['shape']!r}")
-    if s["contact"]["model"] != "hooke":
-        fail(f"[contact] model: 2D discs use hooke, got {s['contact']['model']!r}")
+    grains = _grains(b)
+    allowed = {"discs": "hooke", "round": "ellipse", "ellipses": "ellipse", None: s["contact"]["model"]}[grains]
+    if s["contact"]["model"] != allowed:
+        fail(f"[contact] model: the RVE's grains are {grains} ({_grains_source(b)}), whose law is {allowed!r} "
+             f"(hooke: LAMMPS discs; ellipse: pair rve/ellipse, the thesis's law, for discs written as "
+             f"ellipses and for ellipses), got {s['contact']['model']!r}")
+    if bool(m["weak_band"]) != (mi["weak_friction_angle"] > 0):
+        fail(f"[macro] weak_band and [micro] weak_friction_angle go together (the band's elements get that "
+             f"friction angle), got weak_band = {m['weak_band']} and weak_friction_angle = "
+             f"{mi['weak_friction_angle']}")
+    if m["weak_band"] and len(m["weak_band"]) == 4 and not m["weak_band"][3] > 0:
+        fail(f"[macro] weak_band: half_width must be > 0, got {m['weak_band'][3]}")
+    if mi["weak_friction_angle"] > 0 and "friction_angle" in s["contact"] \
+            and not mi["weak_friction_angle"] < s["contact"]["friction_angle"]:
+        fail(f"[micro] weak_friction_angle must be below the [contact] friction_angle = "
+             f"{s['contact']['friction_angle']} (it weakens the band), got {mi['weak_friction_angle']}")
     if m["problem"] not in PROBLEMS:
         fail(f"[macro] problem must be one of {', '.join(PROBLEMS)}, got {m['problem']!r}")
     if m["element"] not in ("P1", "P2"):

@@ -47,10 +47,28 @@ def micro_settings(scene, mean_radius):
     from rvelab.models import contact_commands
 
     m = scene["micro"]
+    weak = ()
+    if m["weak_friction_angle"] > 0:  # the band's RVEs: the same law with less friction
+        weak = contact_commands(dict(scene["contact"], friction_angle=m["weak_friction_angle"]), scene.path,
+                                mean_radius)
     return MicroSettings(timestep=float(scene["scene"]["timestep"]), alpha=float(m["alpha"]), tol=float(m["tol"]),
                          chunk=int(m["chunk"]), max_steps=int(m["max_steps"]),
                          contact=contact_commands(scene["contact"], scene.path, mean_radius),
-                         penalty=tuple(m["penalty"]))
+                         penalty=tuple(m["penalty"]), skin=float(m["skin"]), weak_contact=weak)
+
+
+def weak_band_classes(mesh, band):
+    """1 for the sampling points of the elements whose centroid lies within ``band`` = [x0, y0, angle_deg,
+    half_width] of its line, 0 for the others (all 0 without a band)."""
+    classes = np.zeros(mesh.npoints, dtype=int)
+    if not band:
+        return classes
+    x0, y0, angle, half = (float(v) for v in band)
+    t = np.radians(angle)
+    c = mesh.mesh.p[:, mesh.mesh.t].mean(axis=1)  # (2, nelems) element centroids
+    distance = np.abs(-(c[0] - x0) * np.sin(t) + (c[1] - y0) * np.cos(t))
+    classes[np.repeat(distance <= half, mesh.per_element)] = 1
+    return classes
 
 
 def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=False):
@@ -116,8 +134,10 @@ class FE2Run:
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
+        self.classes = weak_band_classes(mesh, m["weak_band"])
         self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per,
-                            restart=None if checkpoint is None else checkpoint["blobs"], group_sizes=sizes)
+                            restart=None if checkpoint is None else checkpoint["blobs"], group_sizes=sizes,
+                            classes=self.classes)
         if checkpoint is not None:  # the F the instances' restart files hold, where the next ramp starts
             self.farm.set_F(checkpoint["F"])
         self.ref_rve, self.per_instance = ref.rve, per
@@ -162,12 +182,17 @@ class FE2Run:
             return microstructure.load(self.work)
         rve = build_rve(self.scene)
         if rve.dimension != 2 or rve.radii is None:
-            raise SetupError(f"scene {self.scene.path}: the FE² RVE must be 2D discs")
-        self.say(f"[fe2] jamming the reference RVE ({rve.natoms} discs, "
-                 f"jam strain {self.scene['micro']['jam_strain']})")
+            raise SetupError(f"scene {self.scene.path}: the FE² RVE must be 2D granular (discs or ellipses)")
+        grains = "ellipses" if rve.semi_axes is not None else "discs"
+        mi = self.scene["micro"]
+        how = f"to the mean pressure {mi['jam_pressure']}" if mi["jam_pressure"] > 0 else f"jam strain {mi['jam_strain']}"
+        self.say(f"[fe2] jamming the reference RVE ({rve.natoms} {grains}, {how})")
         settings = micro_settings(self.scene, float(np.mean(rve.radii)))
-        ref = microstructure.jammed_reference(rve, settings, self.scene["micro"]["jam_strain"],
-                                              self.work / "reference")
+        ref = microstructure.jammed_reference(rve, settings, mi["jam_strain"], self.work / "reference",
+                                              jam_pressure=mi["jam_pressure"])
+        if mi["jam_pressure"] > 0:
+            self.say(f"[fe2] jam strain {ref.rve.info['jam_strain']:.6g} gives the mean pressure "
+                     f"{-0.5 * (ref.P0[0, 0] + ref.P0[1, 1]):.6g}")
         microstructure.save(ref, self.work)
         return ref
 
@@ -200,6 +225,7 @@ class FE2Run:
         self.res.put("mesh/triangles", m.mesh.t.T)
         self.res.put("mesh/sampling_points", m.sampling_points())
         self.res.put("mesh/sampling_weights", m.weights)
+        self.res.put("mesh/weak", self.classes)  # 1: the sampling points of the weak band's elements
         self.res.put("rve/radii", ref.rve.radii)
         self.res.put("rve/reference_positions", np.asarray(ref.rve.positions)[:, :2])
         self.res.put("rve/snapshot_points", self.snapshots)
@@ -362,7 +388,7 @@ class FE2Run:
         if k == 0:
             return np.zeros(self.mesh.npoints, dtype=int)
         return floor_steps(self.ref_rve, self.micro, self.work, self.comm, self.per_instance, self.mesh.npoints,
-                           self.step_start_blobs, self.F_last, [len(g) for g in self.farm.groups])
+                           self.step_start_blobs, self.F_last, [len(g) for g in self.farm.groups], self.classes)
 
     # -- checkpoints ----------------------------------------------------------------
     def _write_checkpoint(self, h5, k, blobs):
