@@ -37,7 +37,7 @@ from rvelab.fe2.farm import MicroSettings, RVEFarm, legacy_groups
 from rvelab.fe2.floor import floor_steps
 from rvelab.fe2.problems import make_problem
 from rvelab.fe2.scene import micro_steps
-from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
+from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent, secant_scale
 from rvelab.lifecycle import check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
 
 GROUP = "fe2"
@@ -127,10 +127,12 @@ class FE2Run:
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
         self.stable.modulus = ref.modulus
+        self.secant = c["preconditioner"] == "secant"
+        self.qn_scale = None if checkpoint is None else checkpoint.get("secant_scale")
         if self.scheme == "quasi-newton":
-            lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
-            self.qn = QuasiNewton(elastic_stiffness(mesh, lam, mu), self.free, self.problem.prescribed,
-                                  c["anderson_depth"])
+            self.qn_moduli = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
+            self.qn = QuasiNewton(elastic_stiffness(mesh, *self.qn_moduli, self.qn_scale), self.free,
+                                  self.problem.prescribed, c["anderson_depth"])
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
@@ -279,6 +281,7 @@ class FE2Run:
         t0, self.cpu0 = time.perf_counter(), time.process_time()
         p, s, m = self.problem, self.state, self.macro
         d_now = s.d.copy()
+        F_start, P_start = self.F_last, self.P_last
         fext = p.external(k)
         s.d = self.qn.predict(d_now, p.values(k), fext - self.mesh.internal_force(self.P_last),
                               p.values(k) - p.values(k - 1))
@@ -299,6 +302,9 @@ class FE2Run:
                 converged = True
                 break
             s.d = self.qn.update(s.d, r)
+        if self.secant:  # the next load step preconditions with this one's secant stiffness
+            self.qn_scale = secant_scale(self.P_last - P_start, self.F_last - F_start, *self.qn_moduli)
+            self.qn.set_stiffness(elastic_stiffness(self.mesh, *self.qn_moduli, self.qn_scale))
         self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
 
     def _load_step(self, k):
@@ -399,6 +405,8 @@ class FE2Run:
         g = h5.create_group("checkpoint")
         for name, value in (("d", s.d), ("v", s.v), ("F", self.F_last), ("P", self.P_last)):
             g.create_dataset(name, data=value)
+        if self.qn_scale is not None:
+            g.create_dataset("secant_scale", data=self.qn_scale)
 
         g.attrs.update(step=k, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max, modulus=self.stable.modulus,
                        instances=len(blobs), group_sizes=[len(grp) for grp in self.farm.groups])
@@ -420,6 +428,7 @@ class FE2Run:
                                        kinetic_max=float(a["kinetic_max"])),
                       "F": g["F"][()], "P": g["P"][()],
                       "group_sizes": [int(n) for n in a["group_sizes"]] if "group_sizes" in a else None,
+                      "secant_scale": g["secant_scale"][()] if "secant_scale" in g else None,
                       "blobs": [g[f"instance-{i}"][()].tobytes() for i in range(int(a["instances"]))]}
         return self.comm.bcast(ck, root=0)
 
