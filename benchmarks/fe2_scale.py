@@ -108,32 +108,41 @@ def part_setup(scene, rves, steps, batch, repeats):
 SETTINGS = []  # --set SECTION.KEY=VALUE, applied to every scene run
 
 
-def apply_settings(scene):
+def variant(scene_path, scheme, directory, load_steps=None, refine=1, floor=False):
+    """The scene as a file in ``directory`` with ``scheme``, the first ``load_steps`` of its path (same
+    increments), every step split into ``refine``, the floor measured if ``floor``, and SETTINGS."""
     import tomllib
 
+    from rvelab.scene import load_scene
+    from rvelab.scene_text import set_keys
+
+    scene = load_scene(scene_path)
+    m, c = scene["macro"], scene["coupling"]
+    values = {}
+    steps, pressure_steps, displacement = m["load_steps"], m["pressure_steps"], m["displacement"]
+    if load_steps and load_steps < steps:
+        displacement *= load_steps / steps
+        pressure_steps, steps = min(pressure_steps, load_steps), load_steps
+    values.update({"macro.load_steps": steps * refine, "macro.pressure_steps": pressure_steps * refine,
+                   "macro.displacement": displacement})
+    if scheme != c["scheme"]:
+        values["coupling.micro_steps"] = 0  # the scheme's default
+    values["coupling.scheme"] = scheme
+    if floor:
+        values["coupling.measure_floor"] = True
     for item in SETTINGS:
         key, value = item.split("=", 1)
-        section, name = key.split(".", 1)
-        scene[section][name] = tomllib.loads(f"v = {value}")["v"]
+        values[key] = tomllib.loads(f"v = {value}")["v"]
+    path = Path(directory) / f"{scheme}.toml"
+    path.write_text(set_keys(Path(scene_path).read_text(), values, str(scene_path)))
+    return path
 
 
 def run_scheme(scene_path, scheme, out, load_steps=None, refine=1):
     from rvelab.fe2.solver import run_fe2
     from rvelab.scene import load_scene
 
-    scene = load_scene(scene_path)
-    m = scene["macro"]
-    if load_steps and load_steps < m["load_steps"]:  # the first load steps of the path, same increments
-        m["displacement"] *= load_steps / m["load_steps"]
-        m["pressure_steps"] = min(m["pressure_steps"], load_steps)
-        m["load_steps"] = load_steps
-    m["load_steps"] *= refine  # the same path in smaller increments
-    m["pressure_steps"] *= refine
-    if scheme != scene["coupling"]["scheme"]:
-        scene["coupling"]["micro_steps"] = 0  # the scheme's default
-    scene["coupling"]["scheme"] = scheme
-    scene["coupling"]["measure_floor"] = True
-    apply_settings(scene)
+    scene = load_scene(variant(scene_path, scheme, Path(out).parent, load_steps, refine, floor=True))
     t0 = time.perf_counter()
     run_fe2(scene, out, progress=lambda *a: None)
     wall = time.perf_counter() - t0
@@ -181,25 +190,6 @@ def part_floor(scene_path, schemes, reference, load_steps=None, refine=1):
 
 # -- 1 and 2 ranks ------------------------------------------------------------------------
 
-def scene_file(scene_path, scheme, load_steps, directory):
-    """A copy of the scene with the scheme and the first load steps of its path (same increments)."""
-    from rvelab.scene import load_scene
-
-    scene = load_scene(scene_path)
-    m, c = scene["macro"], scene["coupling"]
-    text = Path(scene_path).read_text()
-    if load_steps and load_steps < m["load_steps"]:
-        text = text.replace(f"load_steps = {m['load_steps']}", f"load_steps = {load_steps}")
-        text = text.replace(f"displacement = {m['displacement']}",
-                            f"displacement = {m['displacement'] * load_steps / m['load_steps']!r}")
-    if scheme != c["scheme"]:
-        text = text.replace(f'scheme = "{c["scheme"]}"', f'scheme = "{scheme}"')
-        text = text.replace(f"micro_steps = {c['micro_steps']}", "micro_steps = 0")
-    path = Path(directory) / f"{scheme}.toml"
-    path.write_text(text)
-    return path
-
-
 def part_ranks(scene_path, schemes, load_steps):
     import os
     import subprocess
@@ -209,7 +199,7 @@ def part_ranks(scene_path, schemes, load_steps):
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PMI_", "OMPI_"))}
     with tempfile.TemporaryDirectory() as tmp:
         for scheme in schemes:
-            path = scene_file(scene_path, scheme, load_steps, tmp)
+            path = variant(scene_path, scheme, tmp, load_steps)
             rows = {}
             for n in (1, 2):
                 out = Path(tmp) / f"{scheme}-{n}.h5"

@@ -144,3 +144,26 @@ def test_thesis_fe2_scene_errors_name_the_key(tmp_path, edit, message):
     with pytest.raises(SetupError) as err:
         load_scene(path)
     assert message in str(err.value), str(err.value)
+
+
+def test_a_dynamic_relaxation_load_step_ends_in_equilibrium(tmp_path):
+    """The staggered scheme on the thesis's stiff RVEs: its kinetic-energy rule alone ended load step 1
+    at a residual of 1.6e-3 of |f_int| here (15-85 % on the full square); every step must end at or below
+    [macro] residual_tol, recomputed here from the stored stresses."""
+    from rvelab.fe2.problems import make_problem
+    from rvelab.fe2.solver import run_fe2
+
+    scene = thesis_scene(tmp_path, "6.3.1-square-1e4", edits=[
+        ("nx = 5", "nx = 2"), ("ny = 5", "ny = 2"), ('element = "P2"', 'element = "P1"'),
+        ("load_steps = 20", "load_steps = 2"), ("displacement = -4.0", "displacement = -0.4"),
+        ('scheme = "quasi-newton"\nmeasure_floor = true', 'scheme = "staggered"')])
+    out = run_fe2(scene, tmp_path / "staggered.h5", progress=lambda *a: None)
+    problem = make_problem(scene["macro"])
+    free = np.setdiff1d(np.arange(problem.mesh.ndofs), problem.prescribed)
+    with h5py.File(out) as h5:
+        g = h5["fe2"]
+        assert np.all(g["converged"][()] == 1)
+        for k in (1, 2):
+            fint = problem.mesh.internal_force(g["P"][k])
+            r = problem.external(k) - fint
+            assert np.linalg.norm(r[free]) <= scene["macro"]["residual_tol"] * np.linalg.norm(fint), k

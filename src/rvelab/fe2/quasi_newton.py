@@ -147,6 +147,3 @@ class QuasiNewton:
         dX, dG = np.diff(X, axis=0).T, np.diff(G, axis=0).T
         gamma, *_ = np.linalg.lstsq(dG, g, rcond=1e-10)
         return x + g - (dX + dG) @ gamma
-
-    def residual_norm(self, residual):
-        return float(np.linalg.norm(residual[self.free]))

@@ -45,7 +45,7 @@ FE2_SCHEMA = {
         "alpha0": ((int, float), 2.0),
         "dt_max": ((int, float), 5e-3),
         "tol": ((int, float), 1e-5),  # macro E_kin / E_kin,max (nested, staggered)
-        "residual_tol": ((int, float), 1e-3),  # quasi-newton: |r_free| / |f_int|
+        "residual_tol": ((int, float), 1e-3),  # |r_free| / |f_int| a load step must reach (every scheme)
         "min_iterations": (int, 10),
         "max_iterations": (int, 20000),
         "damping": (str, "underwood"),  # underwood | thesis
@@ -95,7 +95,7 @@ FE2_RULES = {
         "alpha0": number(ge=0),
         "dt_max": number(gt=0),
         "tol": number(gt=0, lt=1),
-        "residual_tol": number(gt=0, lt=1, why="|r| / |f_int| that ends a quasi-newton load step"),
+        "residual_tol": number(gt=0, lt=1, why="|r| / |f_int| a load step must reach"),
         "min_iterations": count(0),
         "max_iterations": count(1),
         "damping": choice("underwood", "thesis"),

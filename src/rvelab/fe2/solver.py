@@ -267,6 +267,10 @@ class FE2Run:
                            f"an RVE returned a non-finite stress")
         return fint
 
+    def _residual_ratio(self, r, fint):
+        """|r| over the free dofs against |f_int|: the equilibrium a load step must reach."""
+        return float(np.linalg.norm(r[self.free]) / max(np.linalg.norm(fint), np.finfo(float).tiny))
+
     def _micro_check(self, micro_max):
         """Every RVE's E_kin against the largest any RVE had in this load step (an RVE the step
         barely excited has nothing to relax); returns (ok, updated maxima, the ratio)."""
@@ -293,7 +297,7 @@ class FE2Run:
             micro_total += self.farm.ramp_to(F, self.micro_steps, self.scene["coupling"]["ramp_steps"])
             fint = self._internal_force(k, it, F)
             r = fext - fint
-            ratio = self.qn.residual_norm(r) / max(np.linalg.norm(fint), np.finfo(float).tiny)
+            ratio = self._residual_ratio(r, fint)
             micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
             at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
@@ -337,11 +341,14 @@ class FE2Run:
                 micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
             # a state already in equilibrium moves at round-off level (a patch test)
             at_rest = np.max(np.abs((fext - fint)[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
+            # and a small kinetic energy alone is not equilibrium: a heavily damped mesh on RVEs
+            # that lag behind creeps with little of it (the thesis's 6.3.1 data: 15-85 % residual)
+            balanced = self._residual_ratio(fext - fint, fint) <= m["residual_tol"]
             if self.trace and it % self.trace == 0:
                 mr = micro_ratio if self.scheme == "staggered" else 0.0
                 self.say(f"  it {it}: E_kin/E_max {ratio:.3e}  micro {mr:.3e}  alpha {s.alpha:.3g}  "
                          f"dt {s.dt:.3g}  |r| {np.max(np.abs((fext - fint)[self.free])):.3g}")
-            if (it >= m["min_iterations"] and ratio <= m["tol"] or at_rest) and micro_ok:
+            if (it >= m["min_iterations"] and ratio <= m["tol"] and balanced or at_rest) and micro_ok:
                 converged = True
                 break
         # the tangent seen between relaxed states bounds the next steps (within a load

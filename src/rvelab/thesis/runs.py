@@ -8,7 +8,6 @@ thesis's (:func:`variant_text`), ``-quick`` after the name for the quick variant
 resumed from its last completed load step.
 """
 
-import re
 from pathlib import Path
 
 from rvelab.errors import SetupError
@@ -24,20 +23,24 @@ def stem(example, quick=False, seed=None, equilibrium=False):
 def variant_text(text, where, seed=None, equilibrium=False):
     """A scene's text with another seed and/or the equilibrium criterion (Cundall's damping until the
     unbalanced-force ratio is at most ``unbalanced_tol``), its name marked; every other line kept."""
+    import tomllib
+
+    from rvelab.scene_text import set_keys
+
+    scene = tomllib.loads(text)
     suffix = (f"-seed{int(seed)}" if seed is not None else "") + ("-equilibrium" if equilibrium else "")
-    text, n_name = re.subn(r'(?m)^name = "([^"]+)"', rf'name = "\1{suffix}"', text, count=1)
-    n_seed = n_method = 1
+    values = {"scene.name": scene["scene"]["name"] + suffix}
     if seed is not None:
-        text, n_seed = re.subn(r"(?m)^seed = \d+.*$", f"seed = {int(seed)}", text, count=1)
+        values["scene.seed"] = int(seed)
     if equilibrium:
-        if re.search(r'(?m)^model = "ellipse"', text):
+        if scene.get("contact", {}).get("model") == "ellipse":
             raise SetupError(f"{where}: the equilibrium variant relaxes with Cundall's damping, which does not "
                              f"turn elliptical grains (fix nve/sphere); it is for the sphere examples")
-        text, n_method = re.subn(r'(?m)^method = "thesis".*$', 'method = "cundall"\ncriterion = "unbalanced"',
-                                 text, count=1)
-    if not (n_name and n_seed and n_method):
-        raise SetupError(f"{where}: no 'name', 'seed' or [relax] 'method = \"thesis\"' line to vary")
-    return text
+        if scene.get("relax", {}).get("method") != "thesis":
+            raise SetupError(f"{where}: the equilibrium variant replaces [relax] method = \"thesis\", which "
+                             f"this scene does not have")
+        values.update({"relax.method": "cundall", "relax.criterion": "unbalanced"})
+    return set_keys(text, values, where)
 
 
 def scene_path(example, results, quick=False, seed=None, equilibrium=False):
