@@ -37,7 +37,8 @@ from rvelab.fe2.farm import MicroSettings, RVEFarm, legacy_groups
 from rvelab.fe2.floor import floor_steps
 from rvelab.fe2.problems import make_problem
 from rvelab.fe2.scene import micro_steps
-from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent, secant_scale
+from rvelab.fe2.macro_update import macro_update
+from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
 from rvelab.lifecycle import check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
 
 GROUP = "fe2"
@@ -123,6 +124,7 @@ class FE2Run:
         self.farm = None
         self.qn = None
         self.trace = 0  # print the relaxation every so many macro iterations (0: quiet)
+        self.update = macro_update(self)
 
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
@@ -244,10 +246,7 @@ class FE2Run:
             self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
             self.first = 1
         for k in range(self.first, self.problem.steps + 1):
-            if self.scheme == "quasi-newton":
-                self._quasi_newton_step(k)
-            else:
-                self._load_step(k)
+            self._load_step(k)
 
     def _macro_F(self, k, it):
         """F at every sampling point from the current displacements (a safe point to stop first)."""
@@ -280,81 +279,35 @@ class FE2Run:
         ratio = float(ke.max() / top) if top > 0 else 0.0
         return ratio <= self.micro.tol, micro_max, ratio
 
-    def _quasi_newton_step(self, k):
-        """Load step ``k`` of the quasi-newton scheme: predictor, then preconditioned iterations."""
+    def _load_step(self, k):
+        """Load step ``k``: the scheme's start, then iterations until equilibrium (rvelab.fe2.macro_update)."""
         t0, self.cpu0 = time.perf_counter(), time.process_time()
-        p, s, m = self.problem, self.state, self.macro
-        d_now = s.d.copy()
+        m, upd = self.macro, self.update
+        fext = self.problem.external(k)
         F_start, P_start = self.F_last, self.P_last
-        fext = p.external(k)
-        s.d = self.qn.predict(d_now, p.values(k), fext - self.mesh.internal_force(self.P_last),
-                              p.values(k) - p.values(k - 1))
-        self.qn.start()
-        micro_total, micro_max = 0, np.zeros(self.mesh.npoints)
+        upd.start(k, fext)
+        micro_total, micro_max, micro_ok, micro_ratio = 0, np.zeros(self.mesh.npoints), True, 0.0
         converged, ratio = False, 1.0
         for it in range(1, m["max_iterations"] + 1):
             F = self._macro_F(k, it)
-            micro_total += self.farm.ramp_to(F, self.micro_steps, self.scene["coupling"]["ramp_steps"])
+            micro_total += upd.advance(F)
             fint = self._internal_force(k, it, F)
             r = fext - fint
-            ratio = self._residual_ratio(r, fint)
-            micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
-            at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
-            if self.trace and it % self.trace == 0:
-                self.say(f"  it {it}: |r|/|f_int| {ratio:.3e}  micro {micro_ratio:.3e}")
-            if (ratio <= m["residual_tol"] or at_rest) and micro_ok:
-                converged = True
-                break
-            s.d = self.qn.update(s.d, r)
-        if self.secant:  # the next load step preconditions with this one's secant stiffness
-            self.qn_scale = secant_scale(self.P_last - P_start, self.F_last - F_start, *self.qn_moduli)
-            self.qn.set_stiffness(elastic_stiffness(self.mesh, *self.qn_moduli, self.qn_scale))
-        self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
-
-    def _load_step(self, k):
-        t0, self.cpu0 = time.perf_counter(), time.process_time()
-        p, s, m = self.problem, self.state, self.macro
-        s.d = p.guess(k, s.d).copy()
-        s.d[p.prescribed] = p.values(k)
-        s.v[p.prescribed] = 0.0
-        s.kinetic_max, s.d_prev, s.r_prev = 0.0, None, None
-        fext = p.external(k)
-        F_start, P_start = self.F_last, self.P_last
-        micro_total, micro_max, micro_ok = 0, np.zeros(self.mesh.npoints), True
-        converged, ratio = False, 1.0
-        for it in range(1, m["max_iterations"] + 1):
-            F = self._macro_F(k, it)
-            self.farm.set_F(F)
-            if self.scheme == "nested":
-                steps, _ = self.farm.relax()  # an RVE at max_steps still returns its stress
-            else:
-                steps = self.farm.advance(self.micro_steps)
-            micro_total += steps
-            fint = self._internal_force(k, it, F)
-            ek = self.dr.update(s, fext - fint)
-            s.kinetic_max = max(s.kinetic_max, ek)
-            ratio = ek / s.kinetic_max if s.kinetic_max > 0 else 0.0
-            if not np.isfinite(ek) or (s.kinetic_max > 0 and ek > 1e12 * s.kinetic_max):
-                raise RVEError(f"scene {self.scene.name}: the macro relaxation diverged at load step {k} "
-                               f"(E_kin = {ek:.3g}); lower [macro] dt_max ({m['dt_max']}) or raise density")
-            if self.scheme == "staggered":
+            residual = self._residual_ratio(r, fint)
+            settled, ratio = upd.measure(k, it, r, residual)
+            if upd.micro_check:
                 micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
             # a state already in equilibrium moves at round-off level (a patch test)
-            at_rest = np.max(np.abs((fext - fint)[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
-            # and a small kinetic energy alone is not equilibrium: a heavily damped mesh on RVEs
-            # that lag behind creeps with little of it (the thesis's 6.3.1 data: 15-85 % residual)
-            balanced = self._residual_ratio(fext - fint, fint) <= m["residual_tol"]
+            at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
-                mr = micro_ratio if self.scheme == "staggered" else 0.0
-                self.say(f"  it {it}: E_kin/E_max {ratio:.3e}  micro {mr:.3e}  alpha {s.alpha:.3g}  "
-                         f"dt {s.dt:.3g}  |r| {np.max(np.abs((fext - fint)[self.free])):.3g}")
-            if (it >= m["min_iterations"] and ratio <= m["tol"] and balanced or at_rest) and micro_ok:
+                self.say(f"  it {it}: {upd.describe(ratio, r)}  micro {micro_ratio:.3e}")
+            # a small kinetic energy alone is not equilibrium: a heavily damped mesh on RVEs that
+            # lag behind creeps with little of it (the thesis's 6.3.1 data: 15-85 % residual)
+            if (settled and residual <= m["residual_tol"] or at_rest) and micro_ok:
                 converged = True
                 break
-        # the tangent seen between relaxed states bounds the next steps (within a load
-        # step the RVEs' stresses carry their own dynamics, no tangent)
-        self.stable.observe(self.P_last - P_start, self.F_last - F_start)
-        fint = self.mesh.internal_force(self.P_last)
+            upd.move(r)
+        upd.finish(F_start, P_start)
         self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
 
     def _finish_step(self, k, fint, iterations, micro, converged, t0, ratio):
