@@ -26,13 +26,16 @@ def quick_results(tmp_path_factory):
 def test_all_quick_variants_run_and_keep_the_thesis_relations(quick_results):
     """Bound order D >= P >= S at the end of compression and at the largest shear, every granular load
     step at rest (E_kin / E_kin,max <= tol), the sawtooth's negative residual shear stress; the MD metals
-    of 10.1.1 ordered as the thesis says (Al, Pb softer than Ag, Au, Cu in sigma_13)."""
+    of 10.1.1 ordered as the thesis says (Al, Pb softer than Ag, Au, Cu in sigma_13); every FE² load step
+    of chapter 6 in equilibrium."""
     out, run = quick_results
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     quick = [e for e in EXAMPLES if e.quick]
     assert sorted(p.name for p in out.glob("*.h5")) == sorted(f"{e.name}-quick.h5" for e in quick)
     for e in quick:
-        if not e.section.startswith("10."):  # MD samples at temperature: no E_kin criterion
+        if e.kind == "fe2":  # FE²: every load step ends in equilibrium, recomputed from the stored stresses
+            assert re.search(rf"^ok   {re.escape(e.name)}: largest \|r\| / \|f_int\|", run.stdout, re.M), e.name
+        elif not e.section.startswith("10."):  # MD samples at temperature: no E_kin criterion
             assert re.search(rf"^ok   {re.escape(e.name)}: E_kin / E_kin,max", run.stdout, re.M), e.name
         if e.relations and "bound_order" in e.relations:
             assert len(re.findall(rf"^ok   {re.escape(e.name)}: bound order", run.stdout, re.M)) == 3, e.name

@@ -335,7 +335,11 @@ class FE2Run:
                 record.update(floor_steps=total, floor_ratio=micro / total if total else float("nan"),
                               rve_floor_steps=floor)
             if positions is not None:
+                from rvelab.fe2.plot import contacts
+
                 record["rve_positions"] = positions
+                radii = np.asarray(self.ref_rve.radii)  # contacts of the stored RVEs (thesis 6.3.2: ~230 000 in all)
+                record["rve_contacts"] = np.array([len(contacts(x, radii)[0]) for x in positions])
             with self.res.step() as h5:  # the step's record and its checkpoint, or neither
                 self.res.append(GROUP, record)
                 self._write_checkpoint(h5, k, blobs)

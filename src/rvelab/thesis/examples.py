@@ -1,4 +1,4 @@
-"""The thesis's examples of chapters 5 and 10: scene, quick variant, figures and the relations the report checks.
+"""The thesis's examples of chapters 5, 6 (FE²) and 10: scene, quick variant, figures and the relations the report checks.
 
 Each :class:`Example` names a scene of ``rvelab/scenes/thesis/`` with the
 thesis's data and its ``-quick`` variant for CI. :class:`Panel` is one diagram
@@ -38,6 +38,7 @@ class Example:
     minutes: float | None = None
     variant_of: str | None = None
     states: tuple = ()  # MD: the driven F component at the thesis's structure figures (site energies, ...)
+    kind: str = "rve"  # "rve": an RVE along a load path (chapters 5, 10); "fe2": an FE² run (chapter 6)
 
     def scene_file(self, quick=False):
         """The scene (or its quick variant) as a path."""
@@ -79,6 +80,19 @@ EXAMPLES = (
             _panels("54", PANELS_3D), RVE_2D + ("jamming",), minutes=4.4),
     Example("spheres-4076", "5.4.1", "cubic periodic RVE of 4076 spheres, path 5.9", "Figs. 48a, 50, 51, 53, 55",
             _panels("51", PANELS_3D), RVE_2D + ("jamming",), minutes=41.0),
+)
+
+FE2_SQUARE = ("fe2_peak", "fe2_drop", "fe2_effort", "fe2_equilibrium", "fe2_contacts", "fe2_unjammed")
+FE2_BIAXIAL = ("fe2_friction_angle", "fe2_band", "fe2_effort", "fe2_equilibrium", "fe2_contacts", "fe2_unjammed")
+EXAMPLES += (
+    Example("6.3.1-square", "6.3.1", "FE² square specimen, l = 25, 150 RVEs of 219 discs, sigma_0 = 1e5 (text)",
+            "Figs. 58-62", relations=FE2_SQUARE, kind="fe2"),
+    Example("6.3.1-square-1e4", "6.3.1", "the same with sigma_0 = 1e4 (Fig. 59)", "Figs. 58-62",
+            relations=FE2_SQUARE, kind="fe2", quick=False, variant_of="6.3.1-square"),
+    Example("6.3.2-biaxial", "6.3.2", "FE² biaxial test (shf03) quarter, 400 RVEs (401-element reading)",
+            "Figs. 63-66", relations=FE2_BIAXIAL, kind="fe2"),
+    Example("6.3.2-biaxial-1203", "6.3.2", "the same with three RVEs per element, 1200 RVEs (1203 reading)",
+            "Figs. 63-66", relations=FE2_BIAXIAL, kind="fe2", quick=False, variant_of="6.3.2-biaxial"),
 )
 
 METALS = ("Al", "Au", "Pb", "Ag", "Cu")  # Table 3

@@ -15,10 +15,11 @@ import h5py
 import numpy as np
 
 from rvelab.thesis.rows import Row
+from rvelab.thesis.fe2_relations import FE2_RELATIONS
 from rvelab.thesis.structure_relations import STRUCTURE_RELATIONS
 
 #: relations the quick variants can show (``rvelab thesis run --quick`` fails if one does not hold)
-QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear", "fracture_softening")
+QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear", "fracture_softening", "fe2_equilibrium")
 
 
 class Result:
@@ -320,7 +321,7 @@ def steepens_after(results, at=0.15):
 
 RELATIONS = {f.__name__: f for f in (counts, bound_order, at_rest, equilibrium, dilatancy, residual_shear,
                                       coordination, jamming, elastic_limit, fracture_softening, void_yield,
-                                      steepens_after, bound_order_driven)} | STRUCTURE_RELATIONS
+                                      steepens_after, bound_order_driven)} | STRUCTURE_RELATIONS | FE2_RELATIONS
 
 
 

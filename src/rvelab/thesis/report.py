@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.thesis.examples import BY_NAME, COMPARISONS, EXAMPLES, GROUPS
+from rvelab.thesis.fe2_relations import FE2Result
 from rvelab.thesis.figure_style import COLORS, finish
 from rvelab.thesis.relations import Result, compare, compare_groups, criteria, rows_of
 from rvelab.thesis.runs import equilibrium_file, result_files, status
@@ -39,6 +40,11 @@ def figure(example, results, png):
     import matplotlib.pyplot as plt
 
     r = results[0]
+    if r.kind == "fe2":  # load-displacement, deformed mesh, relaxation effort, Roscoe, RVEs (Figs. 59-66)
+        from rvelab.fe2.plot import plot_fe2
+
+        Path(png).parent.mkdir(parents=True, exist_ok=True)
+        return plot_fe2(r.path, png)
     if r.kind == "atomistic":
         from rvelab.thesis.md_figures import md_figure
 
@@ -114,7 +120,8 @@ def _wall(results):
 
 def load(example, results_dir, quick=False):
     """The complete runs of ``example`` (the tables and figures use those; the status names the others)."""
-    return [r for r in (Result(f) for f in result_files(example, results_dir, quick)) if r.complete]
+    read = FE2Result if example.kind == "fe2" else Result
+    return [r for r in (read(f) for f in result_files(example, results_dir, quick)) if r.complete]
 
 
 def tables(results_dir, quick=False, examples=None, store=None):

@@ -77,6 +77,8 @@ def expected_steps(example, quick=False):
     from rvelab.scene import load_scene
 
     scene = load_scene(Path(str(example.scene_file(quick))))
+    if scene.kind == "fe2":  # one run of the macro problem
+        return scene["macro"]["load_steps"] + 1, ["fe2"]
     return count_steps(scene["load"]) + 1, list(scene["constraints"]["run"])
 
 

@@ -9,8 +9,8 @@ directory that is committed (default ``benchmarks/summaries/thesis``):
   files (table, run line, figure links; the figures are in ``doc/figures``);
 * ``<stem>.h5``: a digest of each complete result file, its load-step arrays
   (F, σ̄, coordination, relaxation steps, wall time, ...) and scene, without the
-  relaxation histories, configurations and dumps: tens of kilobytes, enough
-  for the relations between examples;
+  relaxation histories, configurations, stored RVE states, checkpoints and
+  dumps: tens of kilobytes, enough for the relations between examples;
 * ``between.json``: the rows of every relation between examples, by relation
   and example names, for those whose inputs are neither on disk nor digested.
 
@@ -25,7 +25,7 @@ from pathlib import Path
 from rvelab.thesis.rows import Row
 
 DEFAULT_STORE = Path("benchmarks") / "summaries" / "thesis"
-_SKIP = ("relaxation", "configuration")  # per-chunk histories and particle states: raw data
+_SKIP = ("relaxation", "configuration", "rve_positions", "checkpoint")  # histories, particle states, restarts
 
 
 class Store:
@@ -54,19 +54,9 @@ class Store:
         out = self.dir / result.path.name
         tmp = out.with_suffix(".h5.new")
         with h5py.File(result.path, "r") as src, h5py.File(tmp, "w") as dst:
-            for k, v in src.attrs.items():
-                dst.attrs[k] = v
+            _copy(src, dst)
             dst.attrs["digest_of"] = result.path.name
             dst.attrs["summary"] = json.dumps(result.summary)
-            for c in result.groups:
-                g = dst.create_group(c)
-                for k, v in src[c].attrs.items():
-                    g.attrs[k] = v
-                for k in src[c]:
-                    if k not in _SKIP:
-                        data = src[c][k][()]
-                        g.create_dataset(k, data=data, **({"compression": "gzip"} if getattr(data, "size", 1) > 16
-                                                          else {}))
         tmp.replace(out)
         return out
 
@@ -82,6 +72,22 @@ class Store:
         self.dir.mkdir(parents=True, exist_ok=True)
         data = {k: [asdict(r) for r in rows] for k, rows in rows_by_key.items()}
         (self.dir / "between.json").write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+
+
+def _copy(src, dst):
+    """Attributes, datasets and groups of ``src`` into ``dst``, without the raw data (:data:`_SKIP`)."""
+    import h5py
+
+    for k, v in src.attrs.items():
+        dst.attrs[k] = v
+    for k, item in src.items():
+        if k in _SKIP:
+            continue
+        if isinstance(item, h5py.Group):
+            _copy(item, dst.create_group(k))
+        else:
+            data = item[()]
+            dst.create_dataset(k, data=data, **({"compression": "gzip"} if getattr(data, "size", 1) > 16 else {}))
 
 
 def between_key(relation, *names):
