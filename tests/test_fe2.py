@@ -202,18 +202,13 @@ def test_serial_and_two_ranks_give_the_same_result(tmp_path, scheme):
         assert np.array_equal(results[1][k], results[2][k]), k
 
 
-@pytest.mark.parametrize("scheme", ["staggered", "quasi-newton", "quasi-newton/secant"])
+@pytest.mark.parametrize("scheme", ["staggered", "quasi-newton"])
 def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path, scheme):
     from rvelab.fe2.solver import run_fe2
     from rvelab.lifecycle import Interrupted
 
-    scheme, _, preconditioner = scheme.partition("/")
-    path = square_scene(tmp_path, load_steps=3, scheme=scheme)
-    if preconditioner:  # secant: rebuilt from the checkpoint's scales
-        path.write_text(path.read_text().replace("[coupling]\n", f'[coupling]\npreconditioner = "{preconditioner}"\n'))
-    scene = load_scene(path)
+    scene = load_scene(square_scene(tmp_path, load_steps=3, scheme=scheme))
     assert scene["coupling"]["scheme"] == scheme
-    assert scene["coupling"]["preconditioner"] == (preconditioner or "elastic")
     full = run_fe2(scene, tmp_path / "full.h5", progress=lambda *a: None)
 
     def stop_after_step_1(line):

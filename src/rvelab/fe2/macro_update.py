@@ -19,7 +19,6 @@ mesh moves:
 import numpy as np
 
 from rvelab.errors import RVEError
-from rvelab.fe2.quasi_newton import elastic_stiffness, secant_scale
 
 
 class DynamicRelaxationUpdate:
@@ -94,10 +93,7 @@ class QuasiNewtonUpdate:
         s.d = self.run.qn.update(s.d, residual)
 
     def finish(self, F_start, P_start):
-        r = self.run
-        if r.secant:  # the next load step preconditions with this one's secant stiffness
-            r.qn_scale = secant_scale(r.P_last - P_start, r.F_last - F_start, *r.qn_moduli)
-            r.qn.set_stiffness(elastic_stiffness(r.mesh, *r.qn_moduli, r.qn_scale))
+        pass
 
     def describe(self, ratio, residual):
         return f"|r|/|f_int| {ratio:.3e}"

@@ -31,37 +31,17 @@ from rvelab.errors import SetupError
 from rvelab.extras import require
 
 
-#: the secant preconditioner's smallest scale of the elastic moduli (a softer one could overshoot)
-SECANT_FLOOR = 0.05
-
-
-def elastic_stiffness(mesh, lam, mu, scale=None):
-    """Plane-strain isotropic stiffness matrix (sparse, all dofs) of ``mesh`` (:class:`MacroMesh`), its
-    moduli multiplied at every sampling point by ``scale`` (npoints,) if given."""
+def elastic_stiffness(mesh, lam, mu):
+    """Plane-strain isotropic stiffness matrix (sparse, all dofs) of ``mesh`` (:class:`MacroMesh`)."""
     require("skfem", "FE² (scikit-fem)", "fe2")
     from skfem import BilinearForm
     from skfem.helpers import ddot, eye, sym_grad, trace
 
     def form(u, v, w):
         e = sym_grad(u)
-        return w["s"] * ddot(2 * mu * e + lam * eye(trace(e), 2), sym_grad(v))
+        return ddot(2 * mu * e + lam * eye(trace(e), 2), sym_grad(v))
 
-    s = np.ones(mesh.npoints) if scale is None else np.asarray(scale, dtype=float)
-    return BilinearForm(form).assemble(mesh.basis, s=s.reshape(mesh.nelems, mesh.per_element)).tocsc()
-
-
-def secant_scale(dP, dF, lam, mu, floor=SECANT_FLOOR):
-    """Per sampling point, the RVE's secant stiffness over a load step against the elastic one:
-    |dP| / |C0 : dF| on the plane-strain 2 x 2 parts (C0 isotropic with ``lam``, ``mu``), clipped to
-    [``floor``, 1]; 1 where F did not change."""
-    dF2, dP2 = np.asarray(dF)[:, :2, :2], np.asarray(dP)[:, :2, :2]
-    eps = 0.5 * (dF2 + np.transpose(dF2, (0, 2, 1)))
-    elastic = 2 * mu * eps + lam * np.trace(eps, axis1=1, axis2=2)[:, None, None] * np.eye(2)
-    num, den = np.linalg.norm(dP2, axis=(1, 2)), np.linalg.norm(elastic, axis=(1, 2))
-    out = np.ones(len(dF2))
-    moved = den > 1e-12 * max(den.max(initial=0.0), np.finfo(float).tiny)
-    out[moved] = np.clip(num[moved] / den[moved], floor, 1.0)
-    return out
+    return BilinearForm(form).assemble(mesh.basis).tocsc()
 
 
 def moduli_from_tangent(C):
@@ -91,17 +71,12 @@ class QuasiNewton:
 
     def __init__(self, K, free, prescribed, depth=5):
         require("scipy", "FE² (scikit-fem)", "fe2")
-        self.free, self.prescribed = np.asarray(free), np.asarray(prescribed)
-        self.set_stiffness(K)
-        self.depth = int(depth)
-        self.history = []  # (d, g) pairs of this load step: g = K0^-1 r at d
-
-    def set_stiffness(self, K):
-        """Precondition with ``K`` from now on (the secant preconditioner: every load step)."""
         from scipy.sparse.linalg import splu
 
-        self.K = K
+        self.K, self.free, self.prescribed = K, np.asarray(free), np.asarray(prescribed)
         self.lu = splu(K[self.free][:, self.free].tocsc()) if len(self.free) else None
+        self.depth = int(depth)
+        self.history = []  # (d, g) pairs of this load step: g = K0^-1 r at d
 
     def start(self):
         """Forget the secants: a new load step."""

@@ -55,7 +55,6 @@ FE2_SCHEMA = {
         "micro_steps": (int, 0),  # micro steps per macro iteration; 0: the scheme's (staggered 10, quasi-newton 100)
         "ramp_steps": (int, 10),  # quasi-newton: the RVEs' F moves to its new value in runs of this many steps
         "anderson_depth": (int, 3),  # quasi-newton: secants kept by the Anderson mixing
-        "preconditioner": (str, "elastic"),  # quasi-newton: elastic (the reference's moduli) | secant (per load step)
         "measure_floor": (bool, False),  # relax every RVE alone after each load step's ΔF (rvelab.fe2.floor)
     },
 }
@@ -105,7 +104,6 @@ FE2_RULES = {
         "micro_steps": count(0),
         "ramp_steps": count(1),
         "anderson_depth": count(0),
-        "preconditioner": choice("elastic", "secant"),
         "measure_floor": Rule(lambda v: True, "true or false"),
     },
 }

@@ -129,12 +129,10 @@ class FE2Run:
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
         self.stable.modulus = ref.modulus
-        self.secant = c["preconditioner"] == "secant"
-        self.qn_scale = None if checkpoint is None else checkpoint.get("secant_scale")
         if self.scheme == "quasi-newton":
-            self.qn_moduli = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
-            self.qn = QuasiNewton(elastic_stiffness(mesh, *self.qn_moduli, self.qn_scale), self.free,
-                                  self.problem.prescribed, c["anderson_depth"])
+            lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
+            self.qn = QuasiNewton(elastic_stiffness(mesh, lam, mu), self.free, self.problem.prescribed,
+                                  c["anderson_depth"])
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
@@ -369,8 +367,6 @@ class FE2Run:
         g = h5.create_group("checkpoint")
         for name, value in (("d", s.d), ("v", s.v), ("F", self.F_last), ("P", self.P_last)):
             g.create_dataset(name, data=value)
-        if self.qn_scale is not None:
-            g.create_dataset("secant_scale", data=self.qn_scale)
 
         g.attrs.update(step=k, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max, modulus=self.stable.modulus,
                        instances=len(blobs), group_sizes=[len(grp) for grp in self.farm.groups])
@@ -392,7 +388,6 @@ class FE2Run:
                                        kinetic_max=float(a["kinetic_max"])),
                       "F": g["F"][()], "P": g["P"][()],
                       "group_sizes": [int(n) for n in a["group_sizes"]] if "group_sizes" in a else None,
-                      "secant_scale": g["secant_scale"][()] if "secant_scale" in g else None,
                       "blobs": [g[f"instance-{i}"][()].tobytes() for i in range(int(a["instances"]))]}
         return self.comm.bcast(ck, root=0)
 
