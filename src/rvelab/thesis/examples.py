@@ -102,7 +102,7 @@ EXAMPLES += tuple(
             + ("with F_ii = 1 - 0.10 as printed" if not variant else "with F_ii = 1 - 0.01 (the printed 0.10 read as "
                                                                   "a misprint)"),
             "Figs. 80-81", PANELS_81, ("bound_order", "elastic_limit"), quick=not variant,
-            variant_of=f"sc-4631-{m}" if variant else None)
+            variant_of=f"sc-4631-{m}" if variant else None, minutes=60.0)  # measured 40-57 beside another run
     for variant in ("", "-slight") for m in METALS)
 
 PANELS_84 = (Panel("84a", 0, 0, 1.0, "shear"), Panel("84b", 1, 1, 1.0, "shear"), Panel("84c", 0, 1, 1.0, "shear"))
