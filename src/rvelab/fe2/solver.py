@@ -194,7 +194,7 @@ class FE2Run:
                                               jam_pressure=mi["jam_pressure"])
         if mi["jam_pressure"] > 0:
             self.say(f"[fe2] jam strain {ref.rve.info['jam_strain']:.6g} gives the mean pressure "
-                     f"{-0.5 * (ref.P0[0, 0] + ref.P0[1, 1]):.6g}")
+                     f"{microstructure.mean_pressure(ref.P0):.6g}")
         microstructure.save(ref, self.work)
         return ref
 
