@@ -1,0 +1,128 @@
+"""Total-energy drift in NVE under exact D, P and S, against the unconstrained crystal.
+
+An LJ fcc cube (lj/smooth/linear, r_c = 2.5, reduced density 0.9, 3 cells with
+its far faces: 172 atoms), relaxed at 0 K, then held by an exact frame
+constraint at F = (0.98, 0.01, 0; 0, 1, 0; 0, 0, 1.01) or left free (the
+unconstrained cluster at F = 1), beside LAMMPS's own periodic box of the same
+crystal, unstrained and strained by the same F (change_box). Velocities at
+T = 0.2, velocity Verlet (fix nve), the total energy every 10 steps over
+``--steps`` steps at Δt = 0.002 and at Δt = 0.001 (twice the steps: the same
+time).
+
+Printed per case and seed: the trend of the relative total energy per unit
+time (a least-squares line over all but the first 1 %), the same as a change
+per 10^4 steps of Δt = 0.002, and the standard deviation about the mean (the
+bounded fluctuation of a symplectic integrator). A constraint force that did
+work would give a trend per unit time that does not shrink with Δt; the
+integrator's own error shrinks with a power of Δt.
+
+    .venv/bin/python benchmarks/nve_drift.py [--steps 100000] [--seeds 11 12]
+"""
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import rvelab
+from rvelab.build import fcc_cube
+from rvelab.builders.surface import rereferenced
+from rvelab.frame import Frame
+
+A_LJ = (4 / 0.9) ** (1 / 3)  # fcc lattice constant at reduced density 0.9
+F = (0.98, 0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.01)
+STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
+PAIR = ["pair_style lj/smooth/linear 2.5", "pair_coeff * * 1.0 1.0"]
+
+
+def cluster(lmp, work, kind):
+    """The relaxed cube under an exact frame constraint (kind D, P, S) or free (None)."""
+    fcc_cube(3, A_LJ).write(work)
+    lmp.commands_string(f"""
+        units lj
+        atom_style atomic
+        boundary s s s
+        read_data {work / 'rve.data'}
+        {PAIR[0]}
+        {PAIR[1]}
+        neighbor 0.3 bin
+        minimize 0 1e-12 10000 100000
+    """)
+    if kind is not None:
+        # the frame's area vectors and |V| of the relaxed cluster (the fix's reference positions)
+        n = lmp.get_natoms()
+        x = np.zeros((n, 3))
+        x[np.asarray(lmp.numpy.extract_atom("id"))[:n] - 1] = lmp.numpy.extract_atom("x")[:n]
+        rereferenced(Frame.read(work / "rve.frame"), x).write(work / "relaxed.frame")
+        lmp.command(f"fix C all {STYLES[kind]} frame {work / 'relaxed.frame'} F {' '.join(map(str, F))} "
+                    f"enforce exact")
+
+
+def periodic_box(lmp, strained):
+    """The same crystal in LAMMPS's periodic box (3^3 cells, 108 atoms), strained by F or not."""
+    lmp.commands_string(f"""
+        units lj
+        atom_style atomic
+        lattice fcc 0.9
+        region b prism 0 3 0 3 0 3 0 0 0
+        create_box 1 b
+        create_atoms 1 box
+        mass 1 1.0
+        {PAIR[0]}
+        {PAIR[1]}
+        minimize 0 1e-12 10000 100000
+    """)
+    if strained:
+        lo, hi = lmp.extract_box()[:2]
+        ly = hi[1] - lo[1]
+        lmp.command(f"change_box all x scale {F[0]} z scale {F[8]} xy final {F[1] * ly!r} remap")
+
+
+def energy_series(case, seed, steps, dt):
+    """Relative total energy every 10 steps of an NVE run."""
+    lmp = rvelab.lammps_instance()
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            if case.startswith("box"):
+                periodic_box(lmp, case == "box, strained")
+            else:
+                cluster(lmp, Path(tmp), None if case == "free cluster" else case[-1])
+            lmp.commands_string(f"""
+                timestep {dt}
+                velocity all create 0.2 {seed} mom yes rot yes
+                fix I all nve
+                variable E equal pe+ke
+                thermo_modify norm no
+                run 0 post no
+            """)
+            e = []
+            for _ in range(steps // 10):
+                lmp.command("run 10 pre no post no")
+                e.append(lmp.extract_variable("E"))
+    finally:
+        lmp.close()
+    e = np.array(e)
+    return e / abs(e[0])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--steps", type=int, default=100000, help="steps at dt = 0.002 (twice as many at 0.001)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[11, 12])
+    args = ap.parse_args()
+    cases = ["free cluster", "exact D", "exact P", "exact S", "box, unstrained", "box, strained"]
+    print(f"{'case':16s} {'dt':>6s} {'seed':>4s} {'trend/time':>11s} {'per 1e4 x 0.002':>15s} {'std':>9s}")
+    for dt, steps in ((0.002, args.steps), (0.001, 2 * args.steps)):
+        for case in cases:
+            for seed in args.seeds:
+                e = energy_series(case, seed, steps, dt)
+                t = np.arange(len(e)) * 10 * dt
+                skip = len(e) // 100
+                trend = np.polyfit(t[skip:], e[skip:], 1)[0]
+                print(f"{case:16s} {dt:6.3f} {seed:4d} {trend:11.2e} {trend * 1e4 * 0.002:15.2e} "
+                      f"{e[skip:].std():9.2e}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
