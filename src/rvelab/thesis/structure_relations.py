@@ -87,7 +87,28 @@ def void_partials(results):
                         f"{DEFECTIVE_CS} Å²)", "partial dislocations at F13 = 0.15-0.17 (Fig. 88)",
                         "none up to the end" if at is None else f"F13 = {at:.3g} ({count[onset[0]]} atoms)",
                         None if at is None else bool(0.14 <= at <= 0.18)))
+        if onset:  # the thesis's last view (Fig. 88d), or the first frame with defects if that is later
+            k = max(onset[0], frame_at(x, steps, 0.17))
+            u.trajectory[k]
+            angle, sides = defect_axis(u.atoms.positions[new & (cs[k] > DEFECTIVE_CS)], u.atoms.positions)
+            rows.append(Row(f"{c}: the defective atoms' principal axis in the x1-x3 plane at F13 = "
+                            f"{float(x[steps[k]]):.3g}: angle to the shear direction x1; atoms on either side "
+                            f"of the void", "point-symmetric, at about 45° to the shear direction (Fig. 88)",
+                            f"{angle:.0f}°; {sides[0]} / {sides[1]}",
+                            bool(30 <= min(angle, 180 - angle) <= 60 and min(sides) >= 0.5 * max(sides)),
+                            "holds if within 30-60° and neither side has less than half the other's atoms"))
     return rows
+
+
+def defect_axis(defective, everything):
+    """(angle in [0, 180) degrees of the principal axis of ``defective`` positions in the x1-x3 plane,
+    measured from x1, (atoms on its two sides of the centre of ``everything``))."""
+    centre = everything.mean(axis=0)
+    p = (np.asarray(defective) - centre)[:, [0, 2]]
+    w, v = np.linalg.eigh(p.T @ p)
+    axis = v[:, np.argmax(w)]
+    along = p @ axis
+    return float(np.degrees(np.arctan2(axis[1], axis[0])) % 180.0), (int((along > 0).sum()), int((along < 0).sum()))
 
 
 def _needs_dump(relation):
