@@ -22,8 +22,17 @@ Parts (``--parts``, all by default):
   (the steps the RVEs need alone after the step's ΔF, :mod:`rvelab.fe2.floor`)
   and their ratio; then the load curves' largest difference from the nested
   scheme's stored curve (``--reference``) relative to its peak load.
+* ``rate``: the quasi-newton scheme on the scene (``--load-steps`` of it) with
+  30, 100, 300 and 1 000 micro steps per macro iteration and with the change
+  of an RVE's F capped at 1e-5, 3e-6 and 1e-6 per micro step
+  (``[coupling] strain_rate``): the load at the end, iterations, micro steps
+  and floors. All cases converge to the same residual; a load that still
+  depends on the case means the RVEs are strained too fast to answer
+  quasi-statically.
 
     .venv/bin/python benchmarks/fe2_scale.py [--scene FILE] [--parts setup floor]
+    .venv/bin/python benchmarks/fe2_scale.py --parts rate --scene inputs/scenes/thesis/6.3.1-square-1e4.toml \
+        --load-steps 1 --set build.particles=60 --set macro.nx=3 --set macro.ny=3
 """
 
 import argparse
@@ -188,6 +197,36 @@ def part_floor(scene_path, schemes, reference, load_steps=None, refine=1):
     return results
 
 
+# -- how fast the RVEs are strained ---------------------------------------------------------
+
+#: quasi-newton settings compared by --parts rate: micro steps per iteration, or a cap on the change
+#: of an RVE's F per micro step (the iteration's micro steps then grow with its largest change)
+RATE_CASES = [("micro_steps", 30), ("micro_steps", 100), ("micro_steps", 300), ("micro_steps", 1000),
+              ("strain_rate", 1e-5), ("strain_rate", 3e-6), ("strain_rate", 1e-6)]
+
+
+def part_rate(scene_path, load_steps, cases=RATE_CASES):
+    """The quasi-newton scheme's load at the end of the path against the time the RVEs are given to
+    follow each change of F: every case converges to |r| <= residual_tol |f_int|; if the load still
+    depends on the case, the RVEs are strained too fast to answer quasi-statically."""
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for key, value in cases:
+            SETTINGS.append(f"coupling.{key}={value}")
+            try:
+                r, wall = run_scheme(scene_path, "quasi-newton", Path(tmp) / f"{key}-{value}.h5", load_steps)
+            finally:
+                SETTINGS.pop()
+            micro, floor = int(r["micro_steps"][1:].sum()), int(r["floor_steps"][1:].sum())
+            rows.append((f"{key} = {value}", float(r["load"][-1]), int(r["macro_iterations"][1:].sum()), micro,
+                         micro / floor, wall))
+    print(f"\n{Path(scene_path).name}: the load against the RVEs' loading rate (quasi-newton)")
+    print(f"{'case':>22} {'load':>11} {'iterations':>10} {'micro steps':>12} {'floors':>7} {'wall s':>8}")
+    for case, load, its, micro, floors, wall in rows:
+        print(f"{case:>22} {load:>11.4g} {its:>10d} {micro:>12d} {floors:>7.1f} {wall:>8.1f}")
+    return rows
+
+
 # -- 1 and 2 ranks ------------------------------------------------------------------------
 
 def part_ranks(scene_path, schemes, load_steps):
@@ -278,7 +317,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(SCENES / "fe2-square-quick.toml"))
     ap.add_argument("--parts", nargs="*", default=["setup", "floor", "model"],
-                    choices=["setup", "floor", "ranks", "model"])
+                    choices=["setup", "floor", "rate", "ranks", "model"])
     ap.add_argument("--rves", type=int, default=16, help="setup: RVEs in the instance")
     ap.add_argument("--steps", type=int, default=2000, help="setup: steps timed per mode")
     ap.add_argument("--batch", type=int, default=10, help="setup: steps per short run")
@@ -311,6 +350,8 @@ def main():
         part_setup(load_scene(args.setup_scene), args.rves, args.steps, args.batch, args.repeats)
     if "floor" in args.parts:
         part_floor(args.scene, args.schemes, args.reference, args.load_steps, args.refine)
+    if "rate" in args.parts:
+        part_rate(args.scene, args.load_steps)
     if "ranks" in args.parts:
         part_ranks(args.scene, args.schemes, args.load_steps)
     if "model" in args.parts:

@@ -280,6 +280,27 @@ def test_quasi_newton_follows_the_nested_curve_near_the_floor(tmp_path):
     assert micro[1:].sum() <= 2.5 * floor[1:].sum()  # the whole path within 2.5 floors
 
 
+def test_a_strain_rate_cap_gives_the_rves_the_steps_to_follow_each_change_of_F(tmp_path):
+    """[coupling] strain_rate: no RVE's F moves faster than the cap per micro step, so a load step's
+    micro steps are at least the RVEs times the largest change of any F over the step divided by the
+    cap (the changes of the iterations add up to at least the step's)."""
+    from rvelab.fe2.scene import micro_steps
+    from rvelab.fe2.solver import run_fe2
+
+    scene = load_scene(square_scene(tmp_path, load_steps=2, scheme="quasi-newton"))
+    rate = 2e-6
+    scene["coupling"]["strain_rate"] = rate
+    out = run_fe2(scene, tmp_path / "rate.h5", progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        g = h5["fe2"]
+        F, micro, its = g["F"][()], g["micro_steps"][()], g["macro_iterations"][()]
+        assert np.all(g["converged"][()] == 1)
+    for k in (1, 2):
+        change = np.abs(F[k, :, :2, :2] - F[k - 1, :, :2, :2]).max()
+        assert micro[k] >= F.shape[1] * change / rate
+        assert micro[k] > F.shape[1] * its[k] * micro_steps(scene)  # more than the iterations' 100 steps each
+
+
 def test_instances_are_balanced_and_a_checkpoint_keeps_its_own_grouping():
     from rvelab.fe2.farm import instance_groups, legacy_groups
 
@@ -427,6 +448,8 @@ def check_xdmf_export(result, xdmf):
     (("scheme = \"staggered\"", "scheme = \"lazy\""),
      "[coupling] scheme must be one of nested, staggered, quasi-newton"),
     (("[coupling]\n", "[coupling]\nramp_steps = 0\n"), "[coupling] ramp_steps"),
+    (("[coupling]\n", "[coupling]\nstrain_rate = -1e-5\n"), "[coupling] strain_rate (the largest change of "
+     "an RVE's F per micro step; 0: micro_steps alone) must be >= 0, got -1e-05"),
     (("[macro]\n", "[macro]\nresidual_tol = 2\n"), "[macro] residual_tol"),
     (("[micro]\n", "[micro]\nmax_outside = 0\n"), "[micro] max_outside (the fraction of an RVE's particles "
      "that may lie outside its frame box) must be in (0, 1], got 0"),

@@ -83,7 +83,12 @@ class QuasiNewtonUpdate:
 
     def advance(self, F):
         r = self.run
-        return r.farm.ramp_to(F, r.micro_steps, r.scene["coupling"]["ramp_steps"])
+        c = r.scene["coupling"]
+        steps = r.micro_steps
+        if c["strain_rate"] > 0:  # no RVE's F moves faster than this per micro step
+            change = np.abs(np.asarray(F)[:, :2, :2] - r.farm.F[:, :2, :2]).max()
+            steps = max(steps, int(np.ceil(change / c["strain_rate"] / c["ramp_steps"])) * c["ramp_steps"])
+        return r.farm.ramp_to(F, steps, c["ramp_steps"])
 
     def measure(self, k, it, residual, residual_ratio):
         return True, residual_ratio  # the residual alone decides

@@ -55,6 +55,7 @@ FE2_SCHEMA = {
         "micro_steps": (int, 0),  # micro steps per macro iteration; 0: the scheme's (staggered 10, quasi-newton 100)
         "ramp_steps": (int, 10),  # quasi-newton: the RVEs' F moves to its new value in runs of this many steps
         "anderson_depth": (int, 3),  # quasi-newton: secants kept by the Anderson mixing
+        "strain_rate": ((int, float), 0.0),  # quasi-newton: largest change of an RVE's F per micro step (0: none)
         "measure_floor": (bool, False),  # relax every RVE alone after each load step's ΔF (rvelab.fe2.floor)
     },
 }
@@ -104,6 +105,7 @@ FE2_RULES = {
         "micro_steps": count(0),
         "ramp_steps": count(1),
         "anderson_depth": count(0),
+        "strain_rate": number(ge=0, why="the largest change of an RVE's F per micro step; 0: micro_steps alone"),
         "measure_floor": Rule(lambda v: True, "true or false"),
     },
 }
