@@ -90,12 +90,11 @@ def test_defect_axis_finds_the_direction_and_the_two_sides_of_a_point_symmetric_
     from rvelab.thesis.structure_relations import defect_axis
 
     rng = np.random.default_rng(5)
-    everything = rng.uniform(-10, 10, size=(4000, 3))  # centred at the origin
     t = rng.uniform(2, 8, size=60) * np.where(np.arange(60) < 40, 1, -1)  # 40 atoms on one side, 20 on the other
     for degrees in (45.0, 135.0, 20.0):
         a = np.radians(degrees)
         cloud = np.column_stack([t * np.cos(a), rng.normal(0, 3, 60), t * np.sin(a)])  # x1-x3 plane; x2 ignored
         cloud[:, [0, 2]] += rng.normal(0, 0.2, (60, 2))
-        angle, sides = defect_axis(cloud, everything)
+        angle, sides = defect_axis(cloud + 5.0, np.full(3, 5.0))
         assert abs(angle - degrees) < 3, (degrees, angle)
         assert sorted(sides) == [20, 40]

@@ -70,7 +70,8 @@ def defects_annihilate(results):
 
 
 def void_partials(results):
-    """10.2.3: partial dislocations leave the void at F13 = 0.15-0.17, at about 45 degrees."""
+    """10.2.3: partial dislocations start at the void's surface at F13 = 0.15-0.17, point-symmetric at
+    about 45 degrees to the shear direction."""
     rows = []
     for c in results[0].constraints:
         r = results[0]
@@ -87,24 +88,43 @@ def void_partials(results):
                         f"{DEFECTIVE_CS} Å²)", "partial dislocations at F13 = 0.15-0.17 (Fig. 88)",
                         "none up to the end" if at is None else f"F13 = {at:.3g} ({count[onset[0]]} atoms)",
                         None if at is None else bool(0.14 <= at <= 0.18)))
-        if onset:  # the thesis's last view (Fig. 88d), or the first frame with defects if that is later
-            k = max(onset[0], frame_at(x, steps, 0.17))
-            u.trajectory[k]
-            angle, sides = defect_axis(u.atoms.positions[new & (cs[k] > DEFECTIVE_CS)], u.atoms.positions)
-            rows.append(Row(f"{c}: the defective atoms' principal axis in the x1-x3 plane at F13 = "
-                            f"{float(x[steps[k]]):.3g}: angle to the shear direction x1; atoms on either side "
-                            f"of the void", "point-symmetric, at about 45° to the shear direction (Fig. 88)",
-                            f"{angle:.0f}°; {sides[0]} / {sides[1]}",
-                            bool(30 <= min(angle, 180 - angle) <= 60 and min(sides) >= 0.5 * max(sides)),
-                            "holds if within 30-60° and neither side has less than half the other's atoms"))
+        if not onset:
+            continue
+        info = structure.summary(work)
+        a, void = info["lattice"]["a"], info["void"]
+        X = structure.reference_positions(work, u)
+        r_void = np.linalg.norm(X - void["centre"], axis=1)
+        half = 0.5 * np.diag(np.asarray(info["cell"]))
+        to_faces = np.min(half - np.abs(X - np.asarray(info["origin"])), axis=1)
+        k = onset[0]
+        defective = new & (cs[k] > DEFECTIVE_CS)
+        at_void = int(np.sum(defective & (r_void < void["radius"] + 2 * a)))
+        at_faces = int(np.sum(defective & (to_faces < 2 * a)))
+        rows.append(Row(f"{c}: where the defects start, at F13 = {at:.3g}: atoms within 2a of the void's "
+                        f"surface / within 2a of the cube's faces", "at the inner surface of the nanovoid (10.2.3)",
+                        f"{at_void} / {at_faces} of {int(defective.sum())}", at_void > at_faces))
+        # the thesis's last view (Fig. 88d), or the onset if that is later: the void's own defects
+        k = max(k, frame_at(x, steps, 0.17))
+        u.trajectory[k]
+        now = u.atoms.positions
+        centre = now[np.abs(r_void - void["radius"]) < a].mean(axis=0)  # the void's shell, where it is now
+        near = new & (cs[k] > DEFECTIVE_CS) & (r_void < void["radius"] + 4 * a)
+        if near.sum() < 3:
+            continue
+        angle, sides = defect_axis(now[near], centre)
+        rows.append(Row(f"{c}: defective atoms within 4a of the void's surface at F13 = {float(x[steps[k]]):.3g}: "
+                        f"principal axis in the x1-x3 plane, angle to the shear direction x1; atoms on either side",
+                        "point-symmetric, at about 45° to the shear direction (Fig. 88)",
+                        f"{angle:.0f}°; {sides[0]} / {sides[1]}",
+                        bool(30 <= min(angle, 180 - angle) <= 60 and min(sides) >= 0.5 * max(sides)),
+                        "holds if within 30-60° and neither side has less than half the other's atoms"))
     return rows
 
 
-def defect_axis(defective, everything):
-    """(angle in [0, 180) degrees of the principal axis of ``defective`` positions in the x1-x3 plane,
-    measured from x1, (atoms on its two sides of the centre of ``everything``))."""
-    centre = everything.mean(axis=0)
-    p = (np.asarray(defective) - centre)[:, [0, 2]]
+def defect_axis(defective, centre):
+    """(angle in [0, 180) degrees of the principal axis of the ``defective`` positions about ``centre`` in
+    the x1-x3 plane, measured from x1; (atoms on its two sides of ``centre``))."""
+    p = (np.asarray(defective) - np.asarray(centre))[:, [0, 2]]
     w, v = np.linalg.eigh(p.T @ p)
     axis = v[:, np.argmax(w)]
     along = p @ axis
