@@ -136,6 +136,8 @@ def variant(scene_path, scheme, directory, load_steps=None, refine=1, floor=Fals
                    "macro.displacement": displacement})
     if scheme != c["scheme"]:
         values["coupling.micro_steps"] = 0  # the scheme's default
+    if scheme != "quasi-newton" and c["strain_rate"]:
+        values["coupling.strain_rate"] = 0.0  # the rate cap is quasi-newton's
     values["coupling.scheme"] = scheme
     if floor:
         values["coupling.measure_floor"] = True

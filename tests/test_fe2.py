@@ -228,6 +228,34 @@ def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path, scheme):
                 assert np.array_equal(a["fe2"][k][()], b["fe2"][k][()]), k
 
 
+def test_a_run_that_cannot_go_on_says_why_in_its_file_and_a_resume_clears_it(tmp_path, monkeypatch):
+    import rvelab.fe2.solver as solver
+    from rvelab.thesis.fe2_relations import FE2Result, fe2_peak
+
+    scene = load_scene(square_scene(tmp_path, load_steps=2))
+    real = solver.check_rves_together
+
+    def apart_at_step_1(outside, natoms, max_outside, F, per_element, where):
+        if where.endswith("load step 1"):  # as a band RVE would: the real message, a fraction of 0
+            real(np.maximum(outside, 1), natoms, 0.0, F, per_element, where)
+        real(outside, natoms, max_outside, F, per_element, where)
+
+    monkeypatch.setattr(solver, "check_rves_together", apart_at_step_1)
+    out = tmp_path / "stopped.h5"
+    with pytest.raises(solver.MacroStop, match="has come apart"):
+        solver.run_fe2(scene, out, progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        assert h5["fe2"]["F"].shape[0] == 2 and "load step 1: the RVE at" in h5.attrs["stopped"]
+    r = FE2Result(out)  # the report shows it, naming how far it got
+    assert r.partial and not r.complete and r.extent() == "partial run: load steps 0-1 of 2"
+    assert fe2_peak([r])[0].holds is None
+    monkeypatch.setattr(solver, "check_rves_together", real)
+    solver.run_fe2(scene, out, resume=True, progress=lambda *a: None)
+    with h5py.File(out) as h5:
+        assert h5["fe2"]["F"].shape[0] == 3 and "stopped" not in h5.attrs
+    assert FE2Result(out).complete and not FE2Result(out).partial
+
+
 # Peak loads of the reduced square specimen (fe2-square-quick.toml) for packing seeds 3
 # and 4, measured with benchmarks/fe2_schemes.py --seeds 3 4: the seed-to-seed spread is
 # the tolerance of this pin.
@@ -450,6 +478,8 @@ def check_xdmf_export(result, xdmf):
     (("[coupling]\n", "[coupling]\nramp_steps = 0\n"), "[coupling] ramp_steps"),
     (("[coupling]\n", "[coupling]\nstrain_rate = -1e-5\n"), "[coupling] strain_rate (the largest change of "
      "an RVE's F per micro step; 0: micro_steps alone) must be >= 0, got -1e-05"),
+    (("[coupling]\n", "[coupling]\nstrain_rate = 1e-5\n"), "[coupling] strain_rate caps how fast the "
+     "quasi-newton scheme moves an RVE's F; the staggered scheme moves it by micro_steps alone"),
     (("[macro]\n", "[macro]\nresidual_tol = 2\n"), "[macro] residual_tol"),
     (("[micro]\n", "[micro]\nmax_outside = 0\n"), "[micro] max_outside (the fraction of an RVE's particles "
      "that may lie outside its frame box) must be in (0, 1], got 0"),

@@ -35,7 +35,8 @@ def patch_with_weak_band(tmp_path):
         ("ny = 20", "ny = 1"), ("load_steps = 40", "load_steps = 1"), ("displacement = -2.0", "displacement = 0.0"),
         ("\npressure = 26666.666666666668  # sigma_3\n", "\npressure = 0.0\n"),
         ("weak_band = [5.6, 0.0, 118.25, 0.4]", "weak_band = [0.0, 0.0, 90.0, 1.0]"),
-        ('scheme = "quasi-newton"\nmeasure_floor = true', 'scheme = "staggered"')])
+        ('scheme = "quasi-newton"\nmeasure_floor = true', 'scheme = "staggered"'),
+        ("strain_rate = 3e-6", "strain_rate = 0.0")])  # the rate cap is quasi-newton's
 
 
 def test_patch_under_the_thesis_law_gives_each_class_its_single_rve_stress(tmp_path):
@@ -156,7 +157,8 @@ def test_a_dynamic_relaxation_load_step_ends_in_equilibrium(tmp_path):
     scene = thesis_scene(tmp_path, "6.3.1-square-1e4", edits=[
         ("nx = 5", "nx = 2"), ("ny = 5", "ny = 2"), ('element = "P2"', 'element = "P1"'),
         ("load_steps = 20", "load_steps = 2"), ("displacement = -4.0", "displacement = -0.4"),
-        ('scheme = "quasi-newton"\nmeasure_floor = true', 'scheme = "staggered"')])
+        ('scheme = "quasi-newton"\nmeasure_floor = true', 'scheme = "staggered"'),
+        ("strain_rate = 3e-6", "strain_rate = 0.0")])  # the rate cap is quasi-newton's
     out = run_fe2(scene, tmp_path / "staggered.h5", progress=lambda *a: None)
     problem = make_problem(scene["macro"])
     free = np.setdiff1d(np.arange(problem.mesh.ndofs), problem.prescribed)

@@ -221,5 +221,9 @@ def check(s, fail):
              f"frame box) must be in (0, 1], got {mi['max_outside']}")
     if c["scheme"] not in SCHEMES:
         fail(f"[coupling] scheme must be one of {', '.join(SCHEMES)}, got {c['scheme']!r}")
+    if c["strain_rate"] > 0 and c["scheme"] != "quasi-newton":
+        fail(f"[coupling] strain_rate caps how fast the quasi-newton scheme moves an RVE's F; the "
+             f"{c['scheme']} scheme moves it by micro_steps alone: use scheme = \"quasi-newton\" or "
+             f"strain_rate = 0, got strain_rate = {c['strain_rate']}")
     if c["micro_steps"] < 0:
         fail(f"[coupling] micro_steps must be >= 1 (or 0: the scheme's default), got {c['micro_steps']}")

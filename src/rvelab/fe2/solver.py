@@ -92,10 +92,17 @@ def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=F
             finally:
                 if run is not None:
                     run.close()
+    except MacroStop:  # every rank stops alike: none is left waiting
+        raise
     except Exception as err:
         abort_others(comm, err)
         raise
     return out
+
+
+class MacroStop(RVEError):
+    """The run cannot go on with this scene (an RVE came apart, an element collapsed); every rank sees it
+    alike, from replicated data, and the result file records it (attribute ``stopped``)."""
 
 
 def abort_others(comm, err):
@@ -153,6 +160,8 @@ class FE2Run:
             self.res = ResultFile(out, self._attributes(ref), resume=resume)
             if resume:
                 self.res.truncate(GROUP, checkpoint["step"] + 1)
+                with self.res.step() as h5:  # going on: whatever stopped it last time is not the end any more
+                    h5.attrs.pop("stopped", None)
                 if paths is not None:
                     record_resumed_scene(self.res, scene, paths)
             else:
@@ -243,8 +252,14 @@ class FE2Run:
             fint = self.mesh.internal_force(self.P_last)
             self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
             self.first = 1
-        for k in range(self.first, self.problem.steps + 1):
-            self._load_step(k)
+        try:
+            for k in range(self.first, self.problem.steps + 1):
+                self._load_step(k)
+        except MacroStop as err:  # an RVE came apart, an element collapsed: the file says why the run ended
+            if self.res is not None:
+                self.res.set_attrs({"stopped": str(err)})
+            self.comm.barrier()  # no rank exits (and has mpiexec end the others) before it is written
+            raise
 
     def _macro_F(self, k, it):
         """F at every sampling point from the current displacements (a safe point to stop first)."""
@@ -412,7 +427,7 @@ def check_deformation(F, per_element, where, min_det):
     det = np.linalg.det(F)
     q = int(np.argmin(det))
     if det[q] < min_det:
-        raise RVEError(f"{where}: the macro deformation inverted or collapsed element {q // per_element} "
+        raise MacroStop(f"{where}: the macro deformation inverted or collapsed element {q // per_element} "
                        f"(sampling point {q}: det F = {det[q]:.3g} < {min_det:g}, F11 F12 F21 F22 = "
                        f"{F[q, 0, 0]:.4g} {F[q, 0, 1]:.4g} {F[q, 1, 0]:.4g} {F[q, 1, 1]:.4g}); "
                        f"the completed load steps are in the result file. Try smaller load steps "
@@ -430,7 +445,7 @@ def check_rves_together(outside, natoms, max_outside, F, per_element, where):
     q = int(np.argmax(frac))
     if frac[q] > max_outside:
         f = F[q, :2, :2].ravel()
-        raise RVEError(f"{where}: the RVE at sampling point {q} (element {q // per_element}) has come "
+        raise MacroStop(f"{where}: the RVE at sampling point {q} (element {q // per_element}) has come "
                        f"apart: {int(outside[q])} of its {natoms} particles lie outside its frame box "
                        f"(more than [micro] max_outside = {max_outside:g} of them), under F11 F12 F21 F22 "
                        f"= {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} {f[3]:.4g}. The macro deformation has "

@@ -37,6 +37,19 @@ class FE2Result:
         return g is not None and len(g["F"]) >= self.scene["macro"]["load_steps"] + 1
 
     @property
+    def partial(self):
+        """Short of the end (stopped, or still to be resumed) but with a load step past the start:
+        the report shows it, every row naming how far it got."""
+        g = self.groups.get(GROUP)
+        return not self.complete and g is not None and len(g["F"]) >= 2
+
+    def extent(self):
+        """'', or for a partial run the note of how far it got."""
+        if not self.partial:
+            return ""
+        return f"partial run: load steps 0-{len(self.data['F']) - 1} of {self.scene['macro']['load_steps']}"
+
+    @property
     def constraints(self):
         return list(self.groups)
 
@@ -58,9 +71,12 @@ def fe2_peak(results):
         k, load = _peak(r)
         d = -r.data["displacement"]
         step = abs(r.scene["macro"]["displacement"]) / r.scene["macro"]["load_steps"]
+        inside = 0 < k < len(load) - 1
         rows.append(Row("top displacement at the load peak", "about 1.4 of 4.0 (Fig. 60a)",
                         f"{d[k]:.3g} (load {load[k]:.4g}; load step {k} of {len(load) - 1})",
-                        bool(0 < k < len(load) - 1), f"a peak inside the path; one load step is {step:.3g}"))
+                        None if r.partial else bool(inside),  # a later step may pass it
+                        "; ".join(filter(None, (f"a peak inside the path; one load step is {step:.3g}",
+                                                r.extent())))))
     return rows
 
 
@@ -70,8 +86,10 @@ def fe2_drop(results):
     for r in results:
         k, load = _peak(r)
         drop = (load[k] - load[-1]) / load[k]
+        holds = bool(k < len(load) - 1 and drop > 0.1)  # a partial run's peak may yet be passed
         rows.append(Row("load drop from the peak to the end", "drops considerably (Figs. 60a, 61)",
-                        f"{100 * drop:.1f} %", bool(k < len(load) - 1 and drop > 0.1), "holds: more than 10 %"))
+                        f"{100 * drop:.1f} %", None if r.partial else holds,
+                        "; ".join(filter(None, ("holds: more than 10 %", r.extent())))))
     return rows
 
 

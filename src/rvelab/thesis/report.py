@@ -119,9 +119,12 @@ def _wall(results):
 
 
 def load(example, results_dir, quick=False):
-    """The complete runs of ``example`` (the tables and figures use those; the status names the others)."""
+    """The complete runs of ``example`` (the tables and figures use those; the status names the others).
+    An FE² run is one macro problem, so one stopped short (at an RVE that came apart, or still to be
+    resumed) is shown too: its status and rows say how far it got, and a complete run replaces it."""
     read = FE2Result if example.kind == "fe2" else Result
-    return [r for r in (read(f) for f in result_files(example, results_dir, quick)) if r.complete]
+    return [r for r in (read(f) for f in result_files(example, results_dir, quick))
+            if r.complete or getattr(r, "partial", False)]
 
 
 def tables(results_dir, quick=False, examples=None, store=None):

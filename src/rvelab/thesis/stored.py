@@ -7,7 +7,7 @@ directory that is committed (default ``benchmarks/summaries/thesis``):
 
 * ``<example>.md``: the example's section as last rendered from its result
   files (table, run line, figure links; the figures are in ``doc/figures``);
-* ``<stem>.h5``: a digest of each complete result file, its load-step arrays
+* ``<stem>.h5``: a digest of each complete result file (or partial FE² one), its load-step arrays
   (F, σ̄, coordination, relaxation steps, wall time, ...) and scene, without the
   relaxation histories, configurations, stored RVE states, checkpoints and
   dumps: tens of kilobytes, enough for the relations between examples;
