@@ -160,8 +160,9 @@ class FE2Run:
             self.res = ResultFile(out, self._attributes(ref), resume=resume)
             if resume:
                 self.res.truncate(GROUP, checkpoint["step"] + 1)
-                with self.res.step() as h5:  # going on: whatever stopped it last time is not the end any more
-                    h5.attrs.pop("stopped", None)
+                if "stopped" in self.res.attrs:  # going on: what stopped it last time is not the end any more
+                    with self.res.step() as h5:
+                        del h5.attrs["stopped"]
                 if paths is not None:
                     record_resumed_scene(self.res, scene, paths)
             else:

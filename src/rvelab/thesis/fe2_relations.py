@@ -86,9 +86,9 @@ def fe2_drop(results):
     for r in results:
         k, load = _peak(r)
         drop = (load[k] - load[-1]) / load[k]
-        holds = bool(k < len(load) - 1 and drop > 0.1)  # a partial run's peak may yet be passed
+        holds = bool(k < len(load) - 1 and drop > 0.1)
         rows.append(Row("load drop from the peak to the end", "drops considerably (Figs. 60a, 61)",
-                        f"{100 * drop:.1f} %", None if r.partial else holds,
+                        f"{100 * drop:.1f} %", None if r.partial else holds,  # its peak may yet be passed
                         "; ".join(filter(None, ("holds: more than 10 %", r.extent())))))
     return rows
 

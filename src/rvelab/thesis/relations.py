@@ -25,6 +25,8 @@ QUICK_CHECKS = ("bound_order", "at_rest", "residual_shear", "softer_in_shear", "
 class Result:
     """One result file of a thesis example: its constraint groups as arrays, its scene and RVE summary."""
 
+    partial = False  # D, P and S run one after the other: the report shows complete files only
+
     def __init__(self, path):
         self.path = Path(path)
         with h5py.File(self.path, "r") as h5:

@@ -124,7 +124,7 @@ def load(example, results_dir, quick=False):
     resumed) is shown too: its status and rows say how far it got, and a complete run replaces it."""
     read = FE2Result if example.kind == "fe2" else Result
     return [r for r in (read(f) for f in result_files(example, results_dir, quick))
-            if r.complete or getattr(r, "partial", False)]
+            if r.complete or r.partial]
 
 
 def tables(results_dir, quick=False, examples=None, store=None):
