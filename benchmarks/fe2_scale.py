@@ -9,11 +9,6 @@ Parts (``--parts``, all by default):
   continued runs with a new F set through the library before each (the
   quasi-newton scheme's ramp), and that F path as equal-style variables in
   one long run. Prints wall time and its ratio to the long run.
-* ``instances``: the rate-capped quasi-newton scheme (a scene with
-  ``[coupling] strain_rate``) with one micro-step count for all instances and
-  with each instance's own (``instance_steps``), at 16 and 4 RVEs per
-  instance: per load step the load, iterations, micro steps, floors and
-  wall time (one rank).
 * ``ranks``: the FE² scene (``--load-steps`` of it, ``--schemes``) run by
   ``rvelab run`` on 1 and on 2 MPI ranks (``mpiexec -n 2``), one after the
   other: wall time per load step, the speedup, and every rank's CPU time
@@ -234,42 +229,6 @@ def part_rate(scene_path, load_steps, cases=RATE_CASES):
     return rows
 
 
-# -- micro steps per instance ----------------------------------------------------------------
-
-def part_instances(scene_path, load_steps, per_instance=(16, 4)):
-    """The rate-capped quasi-newton scheme with one micro-step count for all instances (the largest
-    change of F of all RVEs) and with each instance's own (``[coupling] instance_steps``), at
-    ``per_instance`` RVEs per LAMMPS instance: per load step the load, iterations, micro steps and
-    floors, and the wall time on one rank."""
-    from rvelab.scene import load_scene
-
-    if not load_scene(scene_path)["coupling"]["strain_rate"] > 0:
-        raise SystemExit(f"--parts instances needs a scene with [coupling] strain_rate > 0 ({scene_path} has none)")
-    results = {}
-    with tempfile.TemporaryDirectory() as tmp:
-        for n in per_instance:
-            for own in (False, True):
-                SETTINGS.extend([f"micro.rves_per_instance={n}", f"coupling.instance_steps={str(own).lower()}"])
-                try:
-                    results[(n, own)] = run_scheme(scene_path, "quasi-newton", Path(tmp) / f"{n}-{own}.h5", load_steps)
-                finally:
-                    del SETTINGS[-2:]
-    print(f"\n{Path(scene_path).name}: micro steps per instance (quasi-newton, rate-capped)")
-    print(f"{'RVEs/instance':>13} {'steps':>9} {'load step':>9} {'load':>11} {'iterations':>10} {'micro steps':>12} "
-          f"{'floors':>7} {'wall s':>8}")
-    for (n, own), (r, _) in results.items():
-        for k in range(1, len(r["load"])):
-            print(f"{n:>13} {'own' if own else 'all':>9} {k:>9} {r['load'][k]:>11.5g} {int(r['macro_iterations'][k]):>10d} "
-                  f"{int(r['micro_steps'][k]):>12d} {r['floor_ratio'][k]:>7.1f} {r['wall_time'][k]:>8.1f}")
-    print(f"\n{'RVEs/instance':>13} {'steps':>9} {'micro steps':>12} {'floors':>7} {'wall s':>8} {'wall / all':>10}")
-    for (n, own), (r, wall) in results.items():
-        micro, floor = int(r["micro_steps"][1:].sum()), int(r["floor_steps"][1:].sum())
-        base = float(np.sum(results[(n, False)][0]["wall_time"][1:]))
-        w = float(np.sum(r["wall_time"][1:]))
-        print(f"{n:>13} {'own' if own else 'all':>9} {micro:>12d} {micro / floor:>7.1f} {w:>8.1f} {w / base:>10.2f}")
-    return results
-
-
 # -- 1 and 2 ranks ------------------------------------------------------------------------
 
 def part_ranks(scene_path, schemes, load_steps):
@@ -360,7 +319,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scene", default=str(SCENES / "fe2-square-quick.toml"))
     ap.add_argument("--parts", nargs="*", default=["setup", "floor", "model"],
-                    choices=["setup", "floor", "rate", "instances", "ranks", "model"])
+                    choices=["setup", "floor", "rate", "ranks", "model"])
     ap.add_argument("--rves", type=int, default=16, help="setup: RVEs in the instance")
     ap.add_argument("--steps", type=int, default=2000, help="setup: steps timed per mode")
     ap.add_argument("--batch", type=int, default=10, help="setup: steps per short run")
@@ -395,8 +354,6 @@ def main():
         part_floor(args.scene, args.schemes, args.reference, args.load_steps, args.refine)
     if "rate" in args.parts:
         part_rate(args.scene, args.load_steps)
-    if "instances" in args.parts:
-        part_instances(args.scene, args.load_steps)
     if "ranks" in args.parts:
         part_ranks(args.scene, args.schemes, args.load_steps)
     if "model" in args.parts:

@@ -329,54 +329,6 @@ def test_a_strain_rate_cap_gives_the_rves_the_steps_to_follow_each_change_of_F(t
         assert micro[k] > F.shape[1] * its[k] * micro_steps(scene)  # more than the iterations' 100 steps each
 
 
-def test_each_instance_can_take_the_steps_its_own_rves_change_of_F_needs(tmp_path):
-    """[coupling] instance_steps: the rate cap is applied per LAMMPS instance. Every instance still
-    meets the cap (a load step's micro steps are at least each instance's RVEs times the largest change
-    of their F over the step divided by the cap), the run converges, and an instance whose RVEs' F
-    changes less does fewer steps than under the shared count."""
-    from rvelab.fe2.farm import instance_groups
-    from rvelab.fe2.solver import run_fe2
-
-    scene = load_scene(square_scene(tmp_path, load_steps=2, scheme="quasi-newton", rves_per_instance=2))
-    rate = 2e-6
-    scene["coupling"].update(strain_rate=rate, instance_steps=True)
-    out = run_fe2(scene, tmp_path / "own.h5", progress=lambda *a: None)
-    with h5py.File(out) as h5:
-        g = h5["fe2"]
-        F, micro = g["F"][()], g["micro_steps"][()]
-        assert np.all(g["converged"][()] == 1)
-    groups = instance_groups(F.shape[1], 2)
-    assert len(groups) > 1
-    for k in (1, 2):
-        change = np.abs(F[k, :, :2, :2] - F[k - 1, :, :2, :2]).max(axis=(1, 2))
-        own = sum(len(grp) * change[grp].max() / rate for grp in groups)
-        assert micro[k] >= own
-        assert own < F.shape[1] * change.max() / rate  # the instances' changes differ: the cap per instance is less
-
-
-def test_a_ramp_gives_each_instance_its_own_steps_and_ends_at_the_target_F(tmp_path):
-    from rvelab.scene_rve import build_rve
-    from rvelab.fe2.comm import SerialComm
-    from rvelab.fe2.farm import RVEFarm
-    from rvelab.fe2.solver import micro_settings
-
-    scene = load_scene(SCENES / "fe2-patch.toml")
-    rve = build_rve(scene)
-    farm = RVEFarm(rve, 4, micro_settings(scene, float(np.mean(rve.radii))), tmp_path, SerialComm(), 2)
-    try:
-        F = np.broadcast_to(np.eye(3), (4, 3, 3)).copy()
-        F[:, 0, 0] = 0.999
-        done = farm.ramp_to(F, [30, 50], 10)
-        assert done == 2 * 30 + 2 * 50  # RVE-steps
-        steps = [farm.instances[g].lmp.extract_global("ntimestep") for g in (0, 1)]
-        assert steps == [30, 50]
-        assert np.allclose(farm.F, F, rtol=0, atol=1e-15)
-        for g, grp in enumerate(farm.groups):  # each instance's fix has the target F
-            assert np.allclose(farm.instances[g].F, F[grp], rtol=0, atol=1e-15)
-    finally:
-        farm.close()
-
-
 def test_instances_are_balanced_and_a_checkpoint_keeps_its_own_grouping():
     from rvelab.fe2.farm import instance_groups, legacy_groups
 
@@ -528,8 +480,6 @@ def check_xdmf_export(result, xdmf):
      "an RVE's F per micro step; 0: micro_steps alone) must be >= 0, got -1e-05"),
     (("[coupling]\n", "[coupling]\nstrain_rate = 1e-5\n"), "[coupling] strain_rate caps how fast the "
      "quasi-newton scheme moves an RVE's F; the staggered scheme moves it by micro_steps alone"),
-    (("[coupling]\n", "[coupling]\ninstance_steps = true\n"), "[coupling] instance_steps lets each LAMMPS "
-     "instance take the steps its own RVEs' change of F needs under strain_rate"),
     (("[macro]\n", "[macro]\nresidual_tol = 2\n"), "[macro] residual_tol"),
     (("[micro]\n", "[micro]\nmax_outside = 0\n"), "[micro] max_outside (the fraction of an RVE's particles "
      "that may lie outside its frame box) must be in (0, 1], got 0"),

@@ -209,33 +209,26 @@ class RVEFarm:
         self.F = F.copy()
 
     def _check_room(self, F):
-        """Refuse an F under which two islands of one instance could touch."""
-        for g, grp in enumerate(self.groups):
-            self._check_group_room(g, F[grp])
-
-    def _check_group_room(self, g, F):
-        """Refuse the F (its group's, in group order) under which two islands of instance ``g``
-        could touch.
+        """Refuse an F under which two islands of one instance could touch.
 
         Island k under F_k lies in the box spanned by O_k + F_k c over the
         corners c of its reference box (about its RVE origin O_k); two islands
         whose boxes overlap could exchange contacts.
         """
-        grp = self.groups[g]
-        mapped = np.einsum("kij,cj->kci", F[:, :2, :2], self.corners) + self.origins[g][:, None, :]
-        lo, hi = mapped.min(axis=1), mapped.max(axis=1)
-        apart = ((hi[:, None, :] <= lo[None, :, :]) | (hi[None, :, :] <= lo[:, None, :])).any(axis=2)
-        np.fill_diagonal(apart, True)
-        if not apart.all():
-            i, j = np.argwhere(~apart)[0]
-            a, b = int(grp[i]), int(grp[j])
-            f = F[i, :2, :2].ravel()
-            raise RVEError(
-                f"fe2 farm: the RVEs of sampling points {a} and {b} would touch in their LAMMPS "
-                f"instance: F of point {a} (F11 F12 F21 F22 = {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} "
-                f"{f[3]:.4g}) stretches its island beyond the room left for it. Allowed: "
-                f"|F11| + |F12| and |F21| + |F22| up to about {self.room:.2g}; a deformation this "
-                f"large means the macro problem has localised at that point")
+        for g, grp in enumerate(self.groups):
+            mapped = np.einsum("kij,cj->kci", F[grp, :2, :2], self.corners) + self.origins[g][:, None, :]
+            lo, hi = mapped.min(axis=1), mapped.max(axis=1)
+            apart = ((hi[:, None, :] <= lo[None, :, :]) | (hi[None, :, :] <= lo[:, None, :])).any(axis=2)
+            np.fill_diagonal(apart, True)
+            if not apart.all():
+                a, b = (int(grp[i]) for i in np.argwhere(~apart)[0])
+                f = F[a, :2, :2].ravel()
+                raise RVEError(
+                    f"fe2 farm: the RVEs of sampling points {a} and {b} would touch in their LAMMPS "
+                    f"instance: F of point {a} (F11 F12 F21 F22 = {f[0]:.4g} {f[1]:.4g} {f[2]:.4g} "
+                    f"{f[3]:.4g}) stretches its island beyond the room left for it. Allowed: "
+                    f"|F11| + |F12| and |F21| + |F22| up to about {self.room:.2g}; a deformation this "
+                    f"large means the macro problem has localised at that point")
 
     def first_piola(self):
         """P (K, 3, 3) of every RVE, the same on all ranks."""
@@ -302,37 +295,14 @@ class RVEFarm:
 
     def ramp_to(self, F, steps, batch):
         """Move every RVE's F linearly from its current value to ``F`` over ``steps`` steps, in
-        runs of ``batch`` steps (F changes between runs); returns the micro steps done (RVE-steps,
-        all ranks).
-
-        ``steps`` is one count for all instances or one per instance (:attr:`groups` order, the
-        same on every rank): an instance whose RVEs' F changes little can get there in fewer
-        steps. The instances are independent, so each follows its own ramp in turn.
-        """
-        F = np.asarray(F, dtype=float)
-        if F.shape != (self.count, 3, 3):
-            raise SetupError(f"fe2 farm: F must have shape ({self.count}, 3, 3), got {F.shape}")
-        steps = np.broadcast_to(np.asarray(steps, dtype=int), (len(self.groups),))
-        F_old, batch = self.F, int(batch)
-
-        def ramp(g):  # (F of the group, steps) of each of instance g's runs
-            grp, total = self.groups[g], int(steps[g])
-            n = max(total // batch, 1)
-            return [(F_old[grp] + (j / n) * (F[grp] - F_old[grp]), total * j // n - total * (j - 1) // n)
-                    for j in range(1, n + 1)]
-
-        # every rank checks every instance's path before any runs, so all stop alike
-        F_end = np.empty_like(F)
-        for g, grp in enumerate(self.groups):
-            for F_g, _ in ramp(g):
-                self._check_group_room(g, F_g)
-            F_end[grp] = F_g  # the last F of the ramp, as the instance has it
-        for g in self.instances:
-            for F_g, run in ramp(g):
-                self.instances[g].set_F(F_g)
-                self._run(g, run)
-        self.F = F_end
-        return int(sum(int(steps[g]) * len(grp) for g, grp in enumerate(self.groups)))
+        runs of ``batch`` steps (F changes between runs); returns the micro steps done (RVE-steps)."""
+        F_old, n = self.F.copy(), max(int(steps) // int(batch), 1)
+        done = 0
+        for j in range(1, n + 1):
+            self.set_F(F_old + (j / n) * (np.asarray(F) - F_old))
+            run = int(steps) * j // n - int(steps) * (j - 1) // n
+            done += self.advance(run)
+        return done
 
     def relax(self):
         """Relax every RVE until E_kin / E_kin,max <= tol (per RVE) or max_steps.

@@ -86,12 +86,8 @@ class QuasiNewtonUpdate:
         c = r.scene["coupling"]
         steps = r.micro_steps
         if c["strain_rate"] > 0:  # no RVE's F moves faster than this per micro step
-            change = np.abs(np.asarray(F)[:, :2, :2] - r.farm.F[:, :2, :2]).max(axis=(1, 2))
-            # the largest change of all RVEs, or of each instance's own (instance_steps)
-            change = (np.array([change[grp].max() for grp in r.farm.groups]) if c["instance_steps"]
-                      else change.max())
-            ramps = np.ceil(change / c["strain_rate"] / c["ramp_steps"]).astype(int) * c["ramp_steps"]
-            steps = np.maximum(steps, ramps)
+            change = np.abs(np.asarray(F)[:, :2, :2] - r.farm.F[:, :2, :2]).max()
+            steps = max(steps, int(np.ceil(change / c["strain_rate"] / c["ramp_steps"])) * c["ramp_steps"])
         return r.farm.ramp_to(F, steps, c["ramp_steps"])
 
     def measure(self, k, it, residual, residual_ratio):

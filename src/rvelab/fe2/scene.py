@@ -56,8 +56,6 @@ FE2_SCHEMA = {
         "ramp_steps": (int, 10),  # quasi-newton: the RVEs' F moves to its new value in runs of this many steps
         "anderson_depth": (int, 3),  # quasi-newton: secants kept by the Anderson mixing
         "strain_rate": ((int, float), 0.0),  # quasi-newton: largest change of an RVE's F per micro step (0: none)
-        # quasi-newton with strain_rate: each instance's own largest change sets its steps (false: all RVEs')
-        "instance_steps": (bool, False),
         "measure_floor": (bool, False),  # relax every RVE alone after each load step's ΔF (rvelab.fe2.floor)
     },
 }
@@ -108,7 +106,6 @@ FE2_RULES = {
         "ramp_steps": count(1),
         "anderson_depth": count(0),
         "strain_rate": number(ge=0, why="the largest change of an RVE's F per micro step; 0: micro_steps alone"),
-        "instance_steps": Rule(lambda v: True, "true or false"),
         "measure_floor": Rule(lambda v: True, "true or false"),
     },
 }
@@ -228,9 +225,5 @@ def check(s, fail):
         fail(f"[coupling] strain_rate caps how fast the quasi-newton scheme moves an RVE's F; the "
              f"{c['scheme']} scheme moves it by micro_steps alone: use scheme = \"quasi-newton\" or "
              f"strain_rate = 0, got strain_rate = {c['strain_rate']}")
-    if c["instance_steps"] and not c["strain_rate"] > 0:
-        fail(f"[coupling] instance_steps lets each LAMMPS instance take the steps its own RVEs' change of F "
-             f"needs under strain_rate; without a strain_rate every instance takes micro_steps: set "
-             f"strain_rate > 0 (quasi-newton) or instance_steps = false, got strain_rate = {c['strain_rate']}")
     if c["micro_steps"] < 0:
         fail(f"[coupling] micro_steps must be >= 1 (or 0: the scheme's default), got {c['micro_steps']}")
