@@ -11,12 +11,18 @@ time).
 
 Printed per case and seed: the trend of the relative total energy per unit
 time (a least-squares line over all but the first 1 %), the same as a change
-per 10^4 steps of Δt = 0.002, and the standard deviation about the mean (the
-bounded fluctuation of a symplectic integrator). A constraint force that did
-work would give a trend per unit time that does not shrink with Δt; the
-integrator's own error shrinks with a power of Δt.
+per 10^4 steps of Δt = 0.002, that trend over the second half only ("late"),
+the standard deviation about the mean (the bounded fluctuation of a
+symplectic integrator) and the largest shift of the mean of a tenth of the
+run from the first tenth's, in standard deviations ("moved": a drift grows
+it with the run, a bounded error does not). A constraint force that did
+work would give a trend per unit time that does not shrink with Δt or with
+the length of the run; the integrator's own error shrinks with a power of
+Δt, and a slow relaxation of the state (S under load) shows as a trend over
+short runs that a long one averages out.
 
-    .venv/bin/python benchmarks/nve_drift.py [--steps 100000] [--seeds 11 12]
+    .venv/bin/python benchmarks/nve_drift.py [--steps 100000] [--seeds 11 12] [--dts 0.002 0.001]
+        [--cases "free cluster" "exact S"] [--pair "lj/gromacs 2.0 2.5"] [--temperature 0.2] [--equilibrate 0]
 """
 
 import argparse
@@ -34,6 +40,7 @@ A_LJ = (4 / 0.9) ** (1 / 3)  # fcc lattice constant at reduced density 0.9
 F = (0.98, 0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.01)
 STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 PAIR = ["pair_style lj/smooth/linear 2.5", "pair_coeff * * 1.0 1.0"]
+CASES = ["free cluster", "exact D", "exact P", "exact S", "box, unstrained", "box, strained"]
 
 
 def cluster(lmp, work, kind):
@@ -79,8 +86,8 @@ def periodic_box(lmp, strained):
         lmp.command(f"change_box all x scale {F[0]} z scale {F[8]} xy final {F[1] * ly!r} remap")
 
 
-def energy_series(case, seed, steps, dt):
-    """Relative total energy every 10 steps of an NVE run."""
+def energy_series(case, seed, steps, dt, temperature=0.2, equilibrate=0):
+    """Relative total energy every 10 steps of an NVE run (after ``equilibrate`` NVE steps)."""
     lmp = rvelab.lammps_instance()
     try:
         with tempfile.TemporaryDirectory() as tmp:
@@ -90,11 +97,11 @@ def energy_series(case, seed, steps, dt):
                 cluster(lmp, Path(tmp), None if case == "free cluster" else case[-1])
             lmp.commands_string(f"""
                 timestep {dt}
-                velocity all create 0.2 {seed} mom yes rot yes
+                velocity all create {temperature} {seed} mom yes rot yes
                 fix I all nve
                 variable E equal pe+ke
                 thermo_modify norm no
-                run 0 post no
+                run {equilibrate} post no
             """)
             e = []
             for _ in range(steps // 10):
@@ -110,19 +117,34 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--steps", type=int, default=100000, help="steps at dt = 0.002 (twice as many at 0.001)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[11, 12])
+    ap.add_argument("--pair", default=PAIR[0].split(None, 1)[1],
+                    help="the pair style and its arguments (coefficients 1 1), e.g. 'lj/gromacs 2.0 2.5', "
+                         "smooth to the second derivative at its cutoff where lj/smooth/linear is to the first")
+    ap.add_argument("--cases", nargs="+", default=CASES, choices=CASES, metavar="CASE")
+    ap.add_argument("--dts", type=float, nargs="+", default=[0.002, 0.001],
+                    help="time steps; each runs the time of --steps steps at 0.002")
+    ap.add_argument("--temperature", type=float, default=0.2)
+    ap.add_argument("--equilibrate", type=int, default=0, help="NVE steps run before the energy is sampled")
     args = ap.parse_args()
-    cases = ["free cluster", "exact D", "exact P", "exact S", "box, unstrained", "box, strained"]
-    print(f"{'case':16s} {'dt':>6s} {'seed':>4s} {'trend/time':>11s} {'per 1e4 x 0.002':>15s} {'std':>9s}")
-    for dt, steps in ((0.002, args.steps), (0.001, 2 * args.steps)):
-        for case in cases:
+    PAIR[0] = f"pair_style {args.pair}"
+    print(f"pair_style {args.pair}, T = {args.temperature}, sampled after {args.equilibrate} steps; trends per 10^4 steps of 0.002; 'late': over the "
+          f"second half; 'moved': the largest shift of a tenth's mean from the first tenth's, in std")
+    print(f"{'case':16s} {'dt':>6s} {'seed':>4s} {'trend/time':>11s} {'per 1e4 x 0.002':>15s} {'late':>9s} "
+          f"{'std':>9s} {'moved':>6s}")
+    for dt in args.dts:
+        steps = int(round(args.steps * 0.002 / dt))
+        for case in args.cases:
             for seed in args.seeds:
-                e = energy_series(case, seed, steps, dt)
+                e = energy_series(case, seed, steps, dt, args.temperature, args.equilibrate)
                 t = np.arange(len(e)) * 10 * dt
-                skip = len(e) // 100
+                skip, half = len(e) // 100, len(e) // 2
                 trend = np.polyfit(t[skip:], e[skip:], 1)[0]
+                late = np.polyfit(t[half:], e[half:], 1)[0]
+                std = e[skip:].std()
+                tenths = np.array_split(e[skip:], 10)
+                moved = max(abs(p.mean() - tenths[0].mean()) for p in tenths) / std
                 print(f"{case:16s} {dt:6.3f} {seed:4d} {trend:11.2e} {trend * 1e4 * 0.002:15.2e} "
-                      f"{e[skip:].std():9.2e}", flush=True)
-
+                      f"{late * 1e4 * 0.002:9.2e} {std:9.2e} {moved:6.2f}", flush=True)
 
 if __name__ == "__main__":
     main()
