@@ -127,8 +127,9 @@ def main():
     ap.add_argument("--equilibrate", type=int, default=0, help="NVE steps run before the energy is sampled")
     args = ap.parse_args()
     PAIR[0] = f"pair_style {args.pair}"
-    print(f"pair_style {args.pair}, T = {args.temperature}, sampled after {args.equilibrate} steps; trends per 10^4 steps of 0.002; 'late': over the "
-          f"second half; 'moved': the largest shift of a tenth's mean from the first tenth's, in std")
+    print(f"pair_style {args.pair}, T = {args.temperature}, sampled after {args.equilibrate} steps; "
+          f"trends per 10^4 steps of 0.002; 'late': over the second half; 'moved': the largest shift "
+          f"of a tenth's mean from the first tenth's, in std")
     print(f"{'case':16s} {'dt':>6s} {'seed':>4s} {'trend/time':>11s} {'per 1e4 x 0.002':>15s} {'late':>9s} "
           f"{'std':>9s} {'moved':>6s}")
     for dt in args.dts:
@@ -145,6 +146,7 @@ def main():
                 moved = max(abs(p.mean() - tenths[0].mean()) for p in tenths) / std
                 print(f"{case:16s} {dt:6.3f} {seed:4d} {trend:11.2e} {trend * 1e4 * 0.002:15.2e} "
                       f"{late * 1e4 * 0.002:9.2e} {std:9.2e} {moved:6.2f}", flush=True)
+
 
 if __name__ == "__main__":
     main()

@@ -43,9 +43,9 @@ def test_total_energy_drift_is_below_a_millionth_over_ten_thousand_steps(lmp, tm
     assert np.ptp(penalty) > 100 * abs(drift)
 
 
-def exact_drift(lmp, tmp_path, kind, seed=11):
-    """Total-energy change over 10^4 steps (mean of the last against the second 10^3, relative)
-    under exact enforcement (kind None: no constraint, the free crystal)."""
+def exact_cluster(lmp, tmp_path, kind, seed):
+    """The relaxed LJ cube under exact enforcement of ``kind`` at the loaded F (None: the free
+    crystal), velocities at T = 0.2, NVE set up; ``v_E`` is its total energy."""
     lj_cube(lmp, cells=3, style="sphere", pair="lj/smooth/linear 2.5")
     lmp.command("minimize 0 1e-12 10000 100000")
     fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A)
@@ -62,6 +62,12 @@ def exact_drift(lmp, tmp_path, kind, seed=11):
         thermo_modify norm no
         run 0 post no
     """)
+
+
+def exact_drift(lmp, tmp_path, kind, seed=11):
+    """Total-energy change over 10^4 steps (mean of the last against the second 10^3, relative)
+    under exact enforcement (kind None: no constraint, the free crystal)."""
+    exact_cluster(lmp, tmp_path, kind, seed)
     energies = []
     for _ in range(1000):
         lmp.command("run 10 pre no post no")
@@ -82,20 +88,8 @@ def test_exact_D_and_P_conserve_energy_as_well_as_the_free_crystal(lmp_factory, 
 
 def long_energy(lmp, tmp_path, kind, seed, steps):
     """Relative total energy every 100 steps of one NVE run of ``steps`` (kind None: the free crystal)."""
-    lj_cube(lmp, cells=3, style="sphere", pair="lj/smooth/linear 2.5")
-    lmp.command("minimize 0 1e-12 10000 100000")
-    fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A)
-    if kind is not None:
-        lmp.command(f"fix C all rve/traction frame {tmp_path / 'rve.frame'} F 0.98 0.01 0 0 1 0 0 0 1.01 "
-                    f"enforce exact")
+    exact_cluster(lmp, tmp_path, kind, seed)
     lmp.commands_string(f"""
-        timestep 0.002
-        velocity all create 0.2 {seed} mom yes rot yes
-        fix I all nve/sphere
-        compute er all erotate/sphere
-        variable E equal pe+ke+c_er
-        thermo_modify norm no
-        run 0 post no
         fix EV all vector 100 v_E nmax {steps // 100}
         run {steps} post no
     """)
