@@ -21,8 +21,14 @@ the length of the run; the integrator's own error shrinks with a power of
 Δt, and a slow relaxation of the state (S under load) shows as a trend over
 short runs that a long one averages out.
 
+With ``--shadow-every N`` it also prints the drift of velocity Verlet's shadow
+energy H̃ (rvelab.shadow_energy: E without its bounded O(Δt²) error, whose mean
+moves with the state) across the run, per 10^4 steps, with its error bar
+(rvelab.statistics.drift), and H̃'s standard deviation.
+
     .venv/bin/python benchmarks/nve_drift.py [--steps 100000] [--seeds 11 12] [--dts 0.002 0.001]
         [--cases "free cluster" "exact S"] [--pair "lj/gromacs 2.0 2.5"] [--temperature 0.2] [--equilibrate 0]
+        [--shadow-every 200]
 """
 
 import argparse
@@ -35,6 +41,8 @@ import rvelab
 from rvelab.build import fcc_cube
 from rvelab.builders.surface import rereferenced
 from rvelab.frame import Frame
+from rvelab.shadow_energy import verlet_shadow_energy
+from rvelab.statistics import drift
 
 A_LJ = (4 / 0.9) ** (1 / 3)  # fcc lattice constant at reduced density 0.9
 F = (0.98, 0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.01)
@@ -49,6 +57,7 @@ def cluster(lmp, work, kind):
     lmp.commands_string(f"""
         units lj
         atom_style atomic
+        atom_modify map array
         boundary s s s
         read_data {work / 'rve.data'}
         {PAIR[0]}
@@ -71,6 +80,7 @@ def periodic_box(lmp, strained):
     lmp.commands_string(f"""
         units lj
         atom_style atomic
+        atom_modify map array
         lattice fcc 0.9
         region b prism 0 3 0 3 0 3 0 0 0
         create_box 1 b
@@ -86,8 +96,9 @@ def periodic_box(lmp, strained):
         lmp.command(f"change_box all x scale {F[0]} z scale {F[8]} xy final {F[1] * ly!r} remap")
 
 
-def energy_series(case, seed, steps, dt, temperature=0.2, equilibrate=0):
-    """Relative total energy every 10 steps of an NVE run (after ``equilibrate`` NVE steps)."""
+def energy_series(case, seed, steps, dt, temperature=0.2, equilibrate=0, shadow_every=0):
+    """Relative total energy every 10 steps of an NVE run (after ``equilibrate`` NVE steps);
+    with ``shadow_every`` > 0, the total and the shadow energy every that many steps."""
     lmp = rvelab.lammps_instance()
     try:
         with tempfile.TemporaryDirectory() as tmp:
@@ -103,14 +114,18 @@ def energy_series(case, seed, steps, dt, temperature=0.2, equilibrate=0):
                 thermo_modify norm no
                 run {equilibrate} post no
             """)
-            e = []
-            for _ in range(steps // 10):
-                lmp.command("run 10 pre no post no")
+            e, h = [], []
+            every = shadow_every or 10
+            for _ in range(steps // every):
+                # the shadow energy moves the atoms (run 0), so the next run needs its setup
+                lmp.command(f"run {every} {'post no' if shadow_every else 'pre no post no'}")
                 e.append(lmp.extract_variable("E"))
+                if shadow_every:
+                    h.append(verlet_shadow_energy(lmp, e[-1], dt))
     finally:
         lmp.close()
-    e = np.array(e)
-    return e / abs(e[0])
+    e, h = np.array(e), np.array(h)
+    return e / abs(e[0]), h / abs(e[0])
 
 
 def main():
@@ -125,27 +140,37 @@ def main():
                     help="time steps; each runs the time of --steps steps at 0.002")
     ap.add_argument("--temperature", type=float, default=0.2)
     ap.add_argument("--equilibrate", type=int, default=0, help="NVE steps run before the energy is sampled")
+    ap.add_argument("--shadow-every", type=int, default=0,
+                    help="also the drift of velocity Verlet's shadow energy (rvelab.shadow_energy), sampled "
+                         "with E every this many steps (three force calls each); 0: off")
     args = ap.parse_args()
     PAIR[0] = f"pair_style {args.pair}"
     print(f"pair_style {args.pair}, T = {args.temperature}, sampled after {args.equilibrate} steps; "
           f"trends per 10^4 steps of 0.002; 'late': over the second half; 'moved': the largest shift "
           f"of a tenth's mean from the first tenth's, in std")
+    shadow = args.shadow_every > 0
     print(f"{'case':16s} {'dt':>6s} {'seed':>4s} {'trend/time':>11s} {'per 1e4 x 0.002':>15s} {'late':>9s} "
-          f"{'std':>9s} {'moved':>6s}")
+          f"{'std':>9s} {'moved':>6s}" + (f" {'shadow drift':>12s} {'+-':>8s} {'shadow std':>10s}" if shadow else ""))
     for dt in args.dts:
         steps = int(round(args.steps * 0.002 / dt))
         for case in args.cases:
             for seed in args.seeds:
-                e = energy_series(case, seed, steps, dt, args.temperature, args.equilibrate)
-                t = np.arange(len(e)) * 10 * dt
+                e, h = energy_series(case, seed, steps, dt, args.temperature, args.equilibrate, args.shadow_every)
+                t = np.arange(len(e)) * (args.shadow_every or 10) * dt
                 skip, half = len(e) // 100, len(e) // 2
                 trend = np.polyfit(t[skip:], e[skip:], 1)[0]
                 late = np.polyfit(t[half:], e[half:], 1)[0]
                 std = e[skip:].std()
                 tenths = np.array_split(e[skip:], 10)
                 moved = max(abs(p.mean() - tenths[0].mean()) for p in tenths) / std
-                print(f"{case:16s} {dt:6.3f} {seed:4d} {trend:11.2e} {trend * 1e4 * 0.002:15.2e} "
-                      f"{late * 1e4 * 0.002:9.2e} {std:9.2e} {moved:6.2f}", flush=True)
+                row = (f"{case:16s} {dt:6.3f} {seed:4d} {trend:11.2e} {trend * 1e4 * 0.002:15.2e} "
+                       f"{late * 1e4 * 0.002:9.2e} {std:9.2e} {moved:6.2f}")
+                if shadow:
+                    # the drift across the run, per 10^4 steps of 0.002 (the same time at any dt)
+                    d, err, _ = drift(h)
+                    per = 1e4 * 0.002 / (steps * dt)
+                    row += f" {d * per:12.2e} {err * per:8.1e} {h.std():10.2e}"
+                print(row, flush=True)
 
 
 if __name__ == "__main__":

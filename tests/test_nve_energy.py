@@ -2,7 +2,10 @@
 
 import numpy as np
 import pytest
+from scipy import stats
 
+from rvelab.shadow_energy import verlet_shadow_energy
+from rvelab.statistics import drift
 from systems import fcc_box_frame, lj_cube
 from test_coupled_stress import LJ_FCC_A
 
@@ -43,10 +46,10 @@ def test_total_energy_drift_is_below_a_millionth_over_ten_thousand_steps(lmp, tm
     assert np.ptp(penalty) > 100 * abs(drift)
 
 
-def exact_cluster(lmp, tmp_path, kind, seed):
+def exact_cluster(lmp, tmp_path, kind, seed, pair="lj/smooth/linear 2.5"):
     """The relaxed LJ cube under exact enforcement of ``kind`` at the loaded F (None: the free
     crystal), velocities at T = 0.2, NVE set up; ``v_E`` is its total energy."""
-    lj_cube(lmp, cells=3, style="sphere", pair="lj/smooth/linear 2.5")
+    lj_cube(lmp, cells=3, style="sphere", pair=pair)
     lmp.command("minimize 0 1e-12 10000 100000")
     fcc_box_frame(lmp, tmp_path / "rve.frame", LJ_FCC_A)
     if kind is not None:
@@ -78,12 +81,60 @@ def exact_drift(lmp, tmp_path, kind, seed=11):
 
 def test_exact_D_and_P_conserve_energy_as_well_as_the_free_crystal(lmp_factory, tmp_path):
     """No penalty energy to exchange: D and P drift no more than the unconstrained cluster.
-    S, its frame loose but its mean held under load, relaxes slowly: over 10^4 steps that shows
-    as a larger change, held to 10^-6 here; over 10^6 steps it is bounded (the slow test below)."""
+    (S, its frame loose but its mean held under load, changes state slowly, which moves the mean
+    of the total energy's O(dt^2) error over 10^4 steps: its drift is measured on the shadow
+    energy below.)"""
     free = exact_drift(lmp_factory(), tmp_path, None)
     for kind in ("D", "P"):
         assert exact_drift(lmp_factory(), tmp_path, kind) <= free
-    assert exact_drift(lmp_factory(), tmp_path, "S") < 1e-6
+
+
+def shadow_series(lmp, tmp_path, kind, seed, steps, every, dt=0.002, pair="lj/smooth/linear 2.5"):
+    """Total energy E and velocity Verlet's shadow energy H~ (rvelab.shadow_energy), both
+    relative to the first |E|, every ``every`` steps of one NVE run of the cube of exact_cluster."""
+    exact_cluster(lmp, tmp_path, kind, seed, pair)
+    lmp.command(f"timestep {dt}")
+    e, h = [], []
+    for _ in range(steps // every):
+        lmp.command(f"run {every} post no")
+        e.append(lmp.extract_variable("E"))
+        h.append(verlet_shadow_energy(lmp, e[-1], dt))
+    return np.array(e) / abs(e[0]), np.array(h) / abs(e[0])
+
+
+def test_the_shadow_energy_fluctuates_at_order_dt4_where_the_energy_does_at_dt2(lmp_factory, tmp_path):
+    """Halving dt over the same 40 time units shrinks E's fluctuation 4 times and H~'s 16 times:
+    wrong coefficients in H~ would leave an O(dt^2) part and a ratio near 4. The expansion needs a
+    smooth potential: lj/gromacs is smooth to U'' at its cutoff (lj/smooth/linear only to U', whose
+    kink at the cutoff leaves H~ an error that halves with dt instead of falling 16 times)."""
+    spread = {}
+    for dt in (0.002, 0.001):
+        e, h = shadow_series(lmp_factory(), tmp_path, None, 11, int(round(40 / dt)), int(round(0.2 / dt)), dt,
+                             pair="lj/gromacs 2.0 2.5")
+        spread[dt] = e.std(), h.std()
+    assert 3.0 < spread[0.002][0] / spread[0.001][0] < 5.5
+    assert spread[0.002][1] / spread[0.001][1] > 10.0
+    assert spread[0.002][1] < spread[0.002][0] / 30
+
+
+SHADOW_SEEDS = range(11, 20)
+
+
+def shadow_drift(lmp, tmp_path, kind, seed, steps=100_000, every=200):
+    """Drift of H~ per 10^4 steps over one NVE run (rvelab.statistics.drift), relative to |E|."""
+    _, h = shadow_series(lmp, tmp_path, kind, seed, steps, every)
+    return drift(h)[0] * 1e4 / steps
+
+
+def test_exact_S_drifts_no_more_than_the_free_crystal(lmp_factory, tmp_path):
+    """Drift per 10^4 steps of the shadow energy, which removes the bounded, state-dependent
+    O(dt^2) part of E's error, over nine seeds: S's mean square is not larger than the free
+    crystal's at the 5 % level of a one-sided F test (doc/exact_constraints.md: a constraint force
+    doing work of about 2e-9 |E| per 10^4 steps fails it)."""
+    free = np.array([shadow_drift(lmp_factory(), tmp_path, None, s) for s in SHADOW_SEEDS])
+    held = np.array([shadow_drift(lmp_factory(), tmp_path, "S", s) for s in SHADOW_SEEDS])
+    n = len(SHADOW_SEEDS)
+    assert np.mean(held**2) / np.mean(free**2) <= stats.f.ppf(0.95, n, n), (held, free)
 
 
 def long_energy(lmp, tmp_path, kind, seed, steps):
@@ -112,3 +163,16 @@ def test_exact_S_under_load_keeps_its_energy_bounded_and_drifts_late_as_the_free
         half = len(e) // 2
         late[kind] = abs(np.polyfit(np.arange(half, len(e)), e[half:], 1)[0]) * 100  # per 10^4 steps
     assert late["S"] <= 2 * late[None] + 1e-9, late
+
+
+def test_the_shadow_energy_refuses_an_instance_without_atom_map_and_a_bad_dt(lmp):
+    lmp.commands_string("""
+        region b block 0 2 0 2 0 2
+        create_box 1 b
+        create_atoms 1 single 1 1 1
+        mass 1 1.0
+    """)
+    with pytest.raises(ValueError, match="atom_modify map array"):
+        verlet_shadow_energy(lmp, 0.0, 0.002)
+    with pytest.raises(ValueError, match="dt = 0"):
+        verlet_shadow_energy(lmp, 0.0, 0)
