@@ -1,11 +1,14 @@
 """NVE conserves the total energy, penalty energy included, under each frame constraint."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy import stats
 
 from rvelab.shadow_energy import verlet_shadow_energy
 from rvelab.statistics import drift
+from ranks import mpi_rows
 from systems import fcc_box_frame, lj_cube
 from test_coupled_stress import LJ_FCC_A
 
@@ -176,3 +179,15 @@ def test_the_shadow_energy_refuses_an_instance_without_atom_map_and_a_bad_dt(lmp
         verlet_shadow_energy(lmp, 0.0, 0.002)
     with pytest.raises(ValueError, match="dt = 0"):
         verlet_shadow_energy(lmp, 0.0, 0)
+
+
+@pytest.mark.parametrize("kind", ["free", "S"])
+def test_the_shadow_energy_is_the_same_on_one_and_two_ranks(tmp_path, kind):
+    rows = {}
+    for n in (1, 2):
+        out = tmp_path / f"shadow-{n}.json"
+        rows[n] = mpi_rows(Path(__file__).resolve().parent / "shadow_md.py", n, [kind, out, tmp_path], out)
+    for a, b in zip(rows[1], rows[2], strict=True):
+        correction = a["shadow"] - a["energy"]
+        assert abs(correction) > 1e-8 * abs(a["energy"])  # a moving cluster: E's O(dt^2) error, not zero
+        assert abs((b["shadow"] - b["energy"]) - correction) <= 1e-8 * abs(correction)
