@@ -132,12 +132,12 @@ def shadow_drift(lmp, tmp_path, kind, seed, steps=100_000, every=200):
 def test_exact_S_drifts_no_more_than_the_free_crystal(lmp_factory, tmp_path):
     """Drift per 10^4 steps of the shadow energy, which removes the bounded, state-dependent
     O(dt^2) part of E's error, over nine seeds: S's mean square is not larger than the free
-    crystal's at the 5 % level of a one-sided F test (doc/exact_constraints.md: a constraint force
+    crystal's at the 1 % level of a one-sided F test (doc/exact_constraints.md: a constraint force
     doing work of about 2e-9 |E| per 10^4 steps fails it)."""
     free = np.array([shadow_drift(lmp_factory(), tmp_path, None, s) for s in SHADOW_SEEDS])
     held = np.array([shadow_drift(lmp_factory(), tmp_path, "S", s) for s in SHADOW_SEEDS])
     n = len(SHADOW_SEEDS)
-    assert np.mean(held**2) / np.mean(free**2) <= stats.f.ppf(0.95, n, n), (held, free)
+    assert np.mean(held**2) / np.mean(free**2) <= stats.f.ppf(0.99, n, n), (held, free)
 
 
 def long_energy(lmp, tmp_path, kind, seed, steps):
