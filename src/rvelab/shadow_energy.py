@@ -67,6 +67,8 @@ def verlet_shadow_energy(lmp, energy, dt, eps=1e-4):
     m = _masses(lmp)
     f_plus = _forces_at(lmp, x + eps * v)
     f_minus = _forces_at(lmp, x - eps * v)
+    # back at x: forces and the fixes' outputs (an rve fix's support forces and stress) are those
+    # of the state again, not of x - eps v, for a caller that reads them before its next run
     _forces_at(lmp, x)
     v_hess_v = -np.sum((f_plus - f_minus) * v) / (2.0 * eps)
     f_minv_f = np.sum(f * f / m[:, None])
