@@ -18,6 +18,8 @@ sum of their radii).
 
 import numpy as np
 
+from rvelab.engine import gather_by_id
+
 
 def _groups(tags, links):
     """Index of the group of each frame atom (connected components of the link graph)."""
@@ -75,7 +77,7 @@ class FrameContacts:
         from lammps import LMP_STYLE_ATOM, LMP_TYPE_VECTOR
 
         lmp.extract_compute(self.compute, LMP_STYLE_ATOM, LMP_TYPE_VECTOR)  # evaluates it if stale
-        every = np.array(lmp.gather(f"c_{self.compute}", 1, 1), dtype=float)
+        every = gather_by_id(lmp, f"c_{self.compute}")
         return every[self.tags - 1]
 
     def update(self, per_atom):

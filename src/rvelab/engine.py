@@ -9,6 +9,9 @@ import contextlib
 import ctypes
 import importlib.metadata as md
 import os
+import re
+
+import numpy as np
 
 from rvelab.errors import SetupError
 from rvelab.plugin import build_info, plugin_path
@@ -132,6 +135,30 @@ def commands(lmp, lines, where=""):
         except Exception as exc:  # the lammps module raises plain Exception
             prefix = f"{where}: " if where else ""
             raise SetupError(f"{prefix}LAMMPS command '{line.strip()}' failed: {exc}") from exc
+
+
+#: names LAMMPS gathers with lammps_gather rather than lammps_gather_atoms: computes, fixes, custom properties
+_GATHER_PREFIXED = re.compile(r"^(c|f|d|i|d2|i2)_")
+
+
+def gather_by_id(lmp, name, count=1, integer=False):
+    """Per-atom ``name`` of every atom in the order of the atom IDs, a numpy copy the same on every rank:
+    (N, count), or (N,) for ``count`` 1.
+
+    Atom properties ("x", "v", "radius", "quat", "type", ...) and the prefixed names of
+    ``lammps_gather`` ("c_ID", "f_ID", "d_name", "d2_name", ...). LAMMPS needs an atom map and
+    IDs 1..N for it (``atom_modify map array``).
+    """
+    n = lmp.get_natoms()
+    fetch = lmp.gather if _GATHER_PREFIXED.match(name) else lmp.gather_atoms
+    a = np.ctypeslib.as_array(fetch(name, 0 if integer else 1, count), shape=(n * count,))
+    return (a.reshape(n, count) if count > 1 else a).copy()
+
+
+def scatter_by_id(lmp, name, values):
+    """Set the per-atom floating-point ``name`` of every atom from ``values`` ((N, count) or (N,)), by atom ID."""
+    values = np.ascontiguousarray(values, dtype=float).reshape(-1)
+    lmp.scatter_atoms(name, 1, values.size // lmp.get_natoms(), np.ctypeslib.as_ctypes(values))
 
 
 class OwnsLammps:

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from rvelab.engine import gather_by_id
 from rvelab.errors import SetupError
 from rvelab.lifecycle import Progress, check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
 from rvelab.results import ResultFile
@@ -160,7 +161,7 @@ class Incline(_Experiment):
 
         config = configuration(lmp, "ellipse")
         x, theta = config["x"][:, :2], config["theta"]
-        v = np.ctypeslib.as_array(lmp.gather_atoms("v", 1, 3), shape=(6,)).reshape(2, 3)[:, :2]
+        v = gather_by_id(lmp, "v", 3)[:, :2]
         angle = (np.degrees(theta[0]) - float(self.g["slope"]) + 90.0) % 180.0 - 90.0
         record = {"time": lmp.extract_global("ntimestep") * float(self.scene["scene"]["timestep"]),
                   "x": x, "theta": theta, "speed": np.linalg.norm(v, axis=1),
@@ -179,7 +180,7 @@ class Incline(_Experiment):
         if restart is not None:  # the drop points and the position after the drop, for travel and creep
             self.x0 = [self._drop_point(self.a, self.b, math.radians(float(self.g["slope"]) + float(self.g["tilt"])), 0.0),
                        self._drop_point(math.sqrt(self.a * self.b), math.sqrt(self.a * self.b), 0.0, 20.0 * self.a)]
-            self._last_x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(6,)).reshape(2, 3)[0, :2].copy()
+            self._last_x = gather_by_id(lmp, "x", 3)[0, :2]
         return lmp
 
     @staticmethod

@@ -35,13 +35,19 @@ from pathlib import Path
 
 import numpy as np
 
-from rvelab.engine import OwnsLammps, commands, lammps_instance
+from rvelab.engine import OwnsLammps, commands, gather_by_id, lammps_instance, scatter_by_id
 from rvelab.errors import SetupError, StabilityError
 from rvelab.lifecycle import check_interrupt
 from rvelab.library import min_det, output_array, penalty_modes, rve_count, set_F
 from rvelab.outputs import RVEOutputs
 
 #: the LAMMPS fix style of each constraint
+#: commands after which an instance read from a restart file has run (its contact history unpacked)
+RUNS = {"run", "minimize", "rerun"}
+#: commands that declare fixes, computes and output without changing what a restart file holds
+DECLARATIONS = {"fix", "unfix", "compute", "uncompute", "fix_modify", "compute_modify", "thermo", "thermo_style",
+                "thermo_modify", "variable", "neighbor", "neigh_modify", "comm_modify"}
+
 STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 
 
@@ -103,7 +109,11 @@ class LammpsRVE(OwnsLammps):
         A LAMMPS restart file written by :meth:`write_restart` (positions,
         velocities, the fix's reference positions and F, a granular pair
         style's contact history). The fix is re-created with the same
-        arguments; the restart restores its state.
+        arguments; the restart restores its state. LAMMPS unpacks a granular
+        contact history only at the setup of the first run, so until the
+        instance has run, :meth:`write_restart` gives back this file (or,
+        after commands that change the state, runs ``run 0`` first) instead
+        of a file without the history.
     units : str
         LAMMPS unit style of a new instance (not used with ``restart``).
     granular : bool
@@ -180,6 +190,9 @@ class LammpsRVE(OwnsLammps):
         except Exception:
             self.close()
             raise
+        # the restart file as read, while the instance is still in its state (see write_restart)
+        self._restored = Path(restart).read_bytes() if restart is not None else None
+        self._changed_since_restart = False
 
     def _setup(self, data, restart, units, interactions, timestep, neighbor, relax_free, reference_frame):
         from rvelab.models import granular_restart_fixup
@@ -272,7 +285,19 @@ class LammpsRVE(OwnsLammps):
         """
         check_interrupt()
         self._results = None
+        self._note_restart_state(lines)
         commands(self.lmp, lines, where=where or self.where)
+
+    def _note_restart_state(self, lines):
+        """Track whether the instance has run, or been changed, since it was read from a restart file."""
+        if getattr(self, "_restored", None) is None:
+            return
+        text = "\n".join([lines] if isinstance(lines, str) else list(lines))
+        words = {ln.split()[0] for ln in text.splitlines() if ln.split() and not ln.lstrip().startswith("#")}
+        if words & RUNS:
+            self._restored = None  # the run's setup unpacked the history: a restart written now keeps it
+        elif words - DECLARATIONS:
+            self._changed_since_restart = True
 
     # -- F in -----------------------------------------------------------------------
     def set_F(self, F, first=0):
@@ -285,6 +310,7 @@ class LammpsRVE(OwnsLammps):
         """
         F = np.asarray(F, dtype=float)
         set_F(self.lmp, self.fix_id, F, first)
+        self._changed_since_restart = True  # the restart file holds the old F
         k = self.count
         if self._F is None:
             self._F = np.broadcast_to(np.eye(3), (k, 3, 3)).copy()
@@ -365,23 +391,32 @@ class LammpsRVE(OwnsLammps):
 
     def positions(self):
         """(N, 3) current positions by tag, the same on every rank."""
-        n = self.natoms
-        return np.ctypeslib.as_array(self.lmp.gather_atoms("x", 1, 3), shape=(3 * n,)).reshape(n, 3).copy()
+        return gather_by_id(self.lmp, "x", 3)
 
     def set_positions(self, x):
         """Move the atoms to ``x`` (N, 3), by tag."""
-        x = np.ascontiguousarray(x, dtype=float).reshape(-1)
-        self.lmp.scatter_atoms("x", 1, 3, np.ctypeslib.as_ctypes(x))
+        scatter_by_id(self.lmp, "x", x)
         self._results = None
 
     def mean_radius(self):
         """Mean particle radius (granular RVEs)."""
-        n = self.natoms
-        return float(np.ctypeslib.as_array(self.lmp.gather_atoms("radius", 1, 1), shape=(n,)).mean())
+        return float(gather_by_id(self.lmp, "radius").mean())
 
     # -- restart --------------------------------------------------------------------
     def write_restart(self, path):
-        """Write a LAMMPS restart file that :class:`LammpsRVE` (``restart=path``) continues from."""
+        """Write a LAMMPS restart file that :class:`LammpsRVE` (``restart=path``) continues from.
+
+        An instance read from a restart file that has not run since holds its
+        contact history unpacked only at a run's setup; LAMMPS would write the
+        file without it (the history then restarts from zero). It gives back
+        the file it was read from, or runs ``run 0`` first if commands or
+        :meth:`set_F` changed it.
+        """
+        if self._restored is not None and not self._changed_since_restart:
+            Path(path).write_bytes(self._restored)
+            return
+        if self._restored is not None:
+            self.command("run 0 post no")
         commands(self.lmp, f"write_restart {path}", where=self.where)
 
     def restart_bytes(self, directory=None):

@@ -12,7 +12,9 @@ frame around its work:
   also records the signal, and :func:`check_interrupt` raises again at the
   next safe point (every LAMMPS command of a :class:`~rvelab.lammps_rve.LammpsRVE`,
   every load step), so a signal that arrives inside a callback that swallows
-  exceptions is still honoured. The run ends with :class:`Interrupted`, whose
+  exceptions is still honoured. A run may defer the first signal to its own
+  safe points instead (:func:`deferred_interrupts`: an FE² load step
+  checkpoints the macro iteration it has reached and then stops). The run ends with :class:`Interrupted`, whose
   message names the scene and the file that holds the completed steps; the
   previous handlers come back afterwards. Result files are written a load
   step at a time, atomically (:mod:`rvelab.results`), so an interrupt at any
@@ -68,17 +70,38 @@ def result_attributes(scene, **extra):
 
 
 _signalled = []  # signals received since the run began and not yet honoured
+_deferring = []  # non-empty: the run stops at its own safe points (deferred_interrupts)
 
 
 def _raise_interrupt(signum, frame):
     _signalled.append(signum)
+    if _deferring and len(_signalled) == 1:  # the run will stop at its next safe point
+        return
     raise KeyboardInterrupt
 
 
 def check_interrupt():
-    """Honour a signal that arrived earlier but whose KeyboardInterrupt was swallowed."""
-    if _signalled:
+    """Honour a signal that arrived earlier but whose KeyboardInterrupt was swallowed
+    (not while interrupts are deferred: the run polls :func:`interrupt_pending` then)."""
+    if _signalled and not _deferring:
         raise KeyboardInterrupt
+
+
+def interrupt_pending():
+    """A SIGTERM or Ctrl-C has arrived and the run has not stopped yet."""
+    return bool(_signalled)
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Within: the first SIGTERM or Ctrl-C is only recorded, and the run stops where it
+    polls :func:`interrupt_pending` (after saving what it has, e.g. the state inside an FE²
+    load step); a second signal stops it at once."""
+    _deferring.append(True)
+    try:
+        yield
+    finally:
+        _deferring.pop()
 
 
 @contextlib.contextmanager

@@ -15,6 +15,7 @@ relaxation history (granular) or None.
 
 import numpy as np
 
+from rvelab.engine import gather_by_id
 from rvelab.errors import ContactLossWarning, RVEError
 
 #: bins of the contact-normal rose over [0, pi)
@@ -66,21 +67,21 @@ def configuration(lmp, particles):
     """
     from lammps import LMP_SIZE_COLS, LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
-    n = lmp.get_natoms()
-    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(n * 3,)).reshape(n, 3).copy()
+    x = gather_by_id(lmp, "x", 3)
+    n = len(x)
     out = {"x": x}
     rows = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_ROWS) or 0
     if particles == "ellipse":
-        q = np.ctypeslib.as_array(lmp.gather_atoms("quat", 1, 4), shape=(n * 4,)).reshape(n, 4)
+        q = gather_by_id(lmp, "quat", 4)
         out["theta"] = 2.0 * np.arctan2(q[:, 3], q[:, 0])
-        out["shape"] = np.ctypeslib.as_array(lmp.gather("d2_ellipse", 1, 2), shape=(n * 2,)).reshape(n, 2).copy()
+        out["shape"] = gather_by_id(lmp, "d2_ellipse", 2)
         contacts = np.zeros((0, 4))
         if rows:
             cols = lmp.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_SIZE_COLS)
             d = np.array(lmp.numpy.extract_compute("rvelab_pairs", LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, cols)
             contacts = d[:, [7, 8, 3, 4]]
     else:
-        r = np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1), shape=(n,))
+        r = gather_by_id(lmp, "radius")
         out["theta"] = np.zeros(n)
         out["shape"] = np.stack([r, r], axis=1)
         contacts = np.zeros((0, 4))
@@ -95,8 +96,8 @@ def configuration(lmp, particles):
 def orientation_fabric(lmp):
     """Ellipses: fabric tensor sum m (x) m / N and rose (over [0, pi), in the x-y plane) of the
     grains' long axes m, from their quaternions (all ranks)."""
-    n = lmp.get_natoms()
-    q = np.ctypeslib.as_array(lmp.gather_atoms("quat", 1, 4), shape=(n * 4,)).reshape(n, 4)
+    q = gather_by_id(lmp, "quat", 4)
+    n = len(q)
     theta = 2.0 * np.arctan2(q[:, 3], q[:, 0])
     return _fabric(np.stack([np.cos(theta), np.sin(theta), np.zeros(n)], axis=1), (0, 1))
 

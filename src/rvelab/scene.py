@@ -151,6 +151,7 @@ SCHEMA = {
     "output": {
         "dump_every": (int, 0),  # 0: no trajectory dump
         "rve_snapshots": (int, 4),  # fe2: RVEs whose particle positions are stored every load step
+        "checkpoint_iterations": (int, 0),  # fe2: checkpoint inside a load step every n macro iterations (0: on a stop signal only)
         "configuration_every": (int, 10),  # granular: particles and contacts stored every n load steps (0: never)
     },
     # the FE² sections ([micro], [macro], [coupling]) live with FE²: rvelab.fe2.scene.SCHEMA
@@ -294,6 +295,8 @@ RULES = {
     "output": {
         "dump_every": count(0, "0: no trajectory dump"),
         "rve_snapshots": count(0),
+        "checkpoint_iterations": count(0, "fe2: macro iterations between checkpoints inside a load step; 0: only "
+                                          "when a signal stops the run"),
         "configuration_every": count(0, "0: no particle configurations in the result"),
     },
 }

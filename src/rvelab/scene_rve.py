@@ -214,7 +214,6 @@ def _check_penalty(rve, scene, c):
 
 
 def _mean_radius(lmp):
-    import numpy as np
+    from rvelab.engine import gather_by_id
 
-    n = lmp.get_natoms()
-    return float(np.ctypeslib.as_array(lmp.gather_atoms("radius", 1, 1), shape=(n,)).mean())
+    return float(gather_by_id(lmp, "radius").mean())

@@ -31,24 +31,21 @@ array``) to gather and scatter the atoms by ID.
 
 import numpy as np
 
-
-def _gather(lmp, name, count):
-    n = lmp.get_natoms()
-    return np.ctypeslib.as_array(lmp.gather_atoms(name, 1, count), shape=(n * count,)).reshape(n, count).copy()
+from rvelab.engine import gather_by_id, scatter_by_id
 
 
 def _masses(lmp):
     if lmp.extract_atom("rmass") is not None:
-        return _gather(lmp, "rmass", 1)[:, 0]
-    types = np.ctypeslib.as_array(lmp.gather_atoms("type", 0, 1), shape=(lmp.get_natoms(),))
+        return gather_by_id(lmp, "rmass")
+    types = gather_by_id(lmp, "type", integer=True)
     mass = lmp.numpy.extract_atom("mass")  # per type, index 0 unused
     return np.asarray(mass)[types]
 
 
 def _forces_at(lmp, x):
-    lmp.scatter_atoms("x", 1, 3, np.ctypeslib.as_ctypes(np.ascontiguousarray(x).ravel()))
+    scatter_by_id(lmp, "x", x)
     lmp.command("run 0 post no")
-    return _gather(lmp, "f", 3)
+    return gather_by_id(lmp, "f", 3)
 
 
 def verlet_shadow_energy(lmp, energy, dt, eps=1e-4):
@@ -63,7 +60,7 @@ def verlet_shadow_energy(lmp, energy, dt, eps=1e-4):
         raise ValueError("verlet_shadow_energy: the LAMMPS instance has no atom map, which gathering and "
                          "scattering the atoms by ID needs; add 'atom_modify map array' (or 'map hash') "
                          "before the box is created")
-    x, v, f = _gather(lmp, "x", 3), _gather(lmp, "v", 3), _gather(lmp, "f", 3)
+    x, v, f = gather_by_id(lmp, "x", 3), gather_by_id(lmp, "v", 3), gather_by_id(lmp, "f", 3)
     m = _masses(lmp)
     f_plus = _forces_at(lmp, x + eps * v)
     f_minus = _forces_at(lmp, x - eps * v)

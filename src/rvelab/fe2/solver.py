@@ -18,9 +18,12 @@ coupling schemes:
   macro criterion is |r| <= ``[macro] residual_tol`` |f_int|.
 
 After every load step the step's record is appended to the result file and
-the state is checkpointed there (``/checkpoint``: macro displacements,
-velocities, damping and step, and the restart file of every LAMMPS instance),
-so ``resume`` continues from the last completed load step.
+the state is checkpointed there (:mod:`rvelab.fe2.checkpoint`), so ``resume``
+continues from the last completed load step. A load step can take hours: a
+SIGTERM or Ctrl-C stops it at the next macro iteration after checkpointing
+the iteration it reached (as ``[output] checkpoint_iterations`` does every so
+many iterations), and ``resume`` continues the load step from there; a second
+signal stops the run at once.
 """
 
 import time
@@ -30,6 +33,7 @@ import numpy as np
 from rvelab.engine import default_communicator
 from rvelab.errors import RVEError, SetupError
 from rvelab.extras import require
+from rvelab.fe2 import checkpoint as checkpoints
 from rvelab.fe2 import microstructure
 from rvelab.fe2.comm import self_communicator, world
 from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
@@ -39,7 +43,8 @@ from rvelab.fe2.problems import make_problem
 from rvelab.fe2.scene import micro_steps
 from rvelab.fe2.macro_update import macro_update
 from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
-from rvelab.lifecycle import check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
+from rvelab.lifecycle import (Interrupted, deferred_interrupts, interrupt_pending, record_resumed_scene,
+                              result_attributes, run_lifecycle)
 
 GROUP = "fe2"
 
@@ -95,7 +100,8 @@ def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=F
     except MacroStop:  # every rank stops alike: none is left waiting
         raise
     except Exception as err:
-        abort_others(comm, err)
+        if not (isinstance(err, Interrupted) and run is not None and run.stopped_together):
+            abort_others(comm, err)
         raise
     return out
 
@@ -131,6 +137,7 @@ class FE2Run:
         self.farm = None
         self.qn = None
         self.trace = 0  # print the relaxation every so many macro iterations (0: quiet)
+        self.stopped_together = False  # every rank stopped at one safe point (a signal, checkpointed)
         self.update = macro_update(self)
 
         checkpoint = self._read_checkpoint() if resume else None
@@ -144,11 +151,15 @@ class FE2Run:
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
         self.classes = weak_band_classes(mesh, m["weak_band"])
-        self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per,
-                            restart=None if checkpoint is None else checkpoint["blobs"], group_sizes=sizes,
-                            classes=self.classes)
+        #: the state inside the load step a resume continues (rvelab.fe2.checkpoint.InStep), else None
+        self.in_step = None if checkpoint is None else checkpoint["in_step"]
+        restart = None if checkpoint is None else (self.in_step or checkpoint)
+        restart_blobs = None if restart is None else (restart.blobs if self.in_step else restart["blobs"])
+        self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per, restart=restart_blobs,
+                            group_sizes=sizes, classes=self.classes)
         if checkpoint is not None:  # the F the instances' restart files hold, where the next ramp starts
-            self.farm.set_F(checkpoint["F"])
+            self.farm.set_F(self.in_step.farm_F if self.in_step else checkpoint["F"])
+        self.checkpoint_every = int(scene["output"]["checkpoint_iterations"])
         self.ref_rve, self.per_instance = ref.rve, per
         self.measure_floor = bool(c["measure_floor"])
         # this rank's instances at the start of the current load step (the floor's starting states)
@@ -176,6 +187,9 @@ class FE2Run:
             self.stable.modulus = checkpoint["modulus"]
             self.first = checkpoint["step"] + 1
             self.F_last, self.P_last = checkpoint["F"], checkpoint["P"]
+            self.F_start, self.P_start = self.F_last, self.P_last
+            if self.in_step is not None:
+                self._restore_in_step(self.in_step)
 
     # -- setup ----------------------------------------------------------------------
     def _reference(self, resume):
@@ -254,8 +268,9 @@ class FE2Run:
             self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
             self.first = 1
         try:
-            for k in range(self.first, self.problem.steps + 1):
-                self._load_step(k)
+            with deferred_interrupts():  # a signal stops a load step at its next macro iteration, kept
+                for k in range(self.first, self.problem.steps + 1):
+                    self._load_step(k)
         except MacroStop as err:  # an RVE came apart, an element collapsed: the file says why the run ended
             if self.res is not None:
                 self.res.set_attrs({"stopped": str(err)})
@@ -263,8 +278,7 @@ class FE2Run:
             raise
 
     def _macro_F(self, k, it):
-        """F at every sampling point from the current displacements (a safe point to stop first)."""
-        check_interrupt()
+        """F at every sampling point from the current displacements."""
         F = self.mesh.deformation_gradients(self.state.d)
         check_deformation(F, self.mesh.per_element,
                           f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
@@ -294,35 +308,81 @@ class FE2Run:
         return ratio <= self.micro.tol, micro_max, ratio
 
     def _load_step(self, k):
-        """Load step ``k``: the scheme's start, then iterations until equilibrium (rvelab.fe2.macro_update)."""
-        t0, self.cpu0 = time.perf_counter(), time.process_time()
+        """Load step ``k``: the scheme's start, then iterations until equilibrium (rvelab.fe2.macro_update);
+        or, resumed inside it, the iterations from the one its checkpoint reached."""
         m, upd = self.macro, self.update
         fext = self.problem.external(k)
-        F_start, P_start = self.F_last, self.P_last
-        upd.start(k, fext)
-        micro_total, micro_max, micro_ok, micro_ratio = 0, np.zeros(self.mesh.npoints), True, 0.0
-        converged, ratio = False, 1.0
-        for it in range(1, m["max_iterations"] + 1):
+        if self.in_step is None:
+            self.F_start, self.P_start = self.F_last, self.P_last
+            upd.start(k, fext)
+            tally, first = checkpoints.StepTally(micro_max=np.zeros(self.mesh.npoints)), 1
+        else:  # restored in __init__ (_restore_in_step)
+            tally, first, self.in_step = self.in_step.tally, self.in_step.iteration, None
+        t0, self.cpu0 = time.perf_counter() - tally.wall, time.process_time() - tally.cpu
+        converged = False
+        for it in range(first, m["max_iterations"] + 1):
+            self._safe_point(k, it, tally, t0, first)
             F = self._macro_F(k, it)
-            micro_total += upd.advance(F)
+            tally.micro += upd.advance(F)
             fint = self._internal_force(k, it, F)
             r = fext - fint
             residual = self._residual_ratio(r, fint)
-            settled, ratio = upd.measure(k, it, r, residual)
+            settled, tally.ratio = upd.measure(k, it, r, residual)
             if upd.micro_check:
-                micro_ok, micro_max, micro_ratio = self._micro_check(micro_max)
+                tally.micro_ok, tally.micro_max, tally.micro_ratio = self._micro_check(tally.micro_max)
             # a state already in equilibrium moves at round-off level (a patch test)
             at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
-                self.say(f"  it {it}: {upd.describe(ratio, r)}  micro {micro_ratio:.3e}")
+                self.say(f"  it {it}: {upd.describe(tally.ratio, r)}  micro {tally.micro_ratio:.3e}")
             # a small kinetic energy alone is not equilibrium: a heavily damped mesh on RVEs that
             # lag behind creeps with little of it (the thesis's 6.3.1 data: 15-85 % residual)
-            if (settled and residual <= m["residual_tol"] or at_rest) and micro_ok:
+            if (settled and residual <= m["residual_tol"] or at_rest) and tally.micro_ok:
                 converged = True
                 break
             upd.move(r)
-        upd.finish(F_start, P_start)
-        self._finish_step(k, fint, iterations=it, micro=micro_total, converged=converged, t0=t0, ratio=ratio)
+        upd.finish(self.F_start, self.P_start)
+        self._finish_step(k, fint, iterations=it, micro=tally.micro, converged=converged, t0=t0,
+                          ratio=tally.ratio)
+
+    # -- inside a load step -----------------------------------------------------------
+    def _safe_point(self, k, it, tally, t0, first):
+        """Before macro iteration ``it`` of load step ``k``: on a stop signal (any rank's), checkpoint
+        the step here and stop; every ``checkpoint_iterations`` iterations, checkpoint it and go on
+        (not at ``first``, the iteration this run took the step up at: nothing is new there)."""
+        stop = self.comm.allreduce(int(interrupt_pending())) > 0
+        due = self.checkpoint_every > 0 and it > first and (it - 1) % self.checkpoint_every == 0
+        if not (stop or due):
+            return
+        tally.wall = time.perf_counter() - t0
+        tally.cpu = time.process_time() - self.cpu0
+        self._write_in_step(k, it, tally)
+        if stop:
+            self.stopped_together = True
+            self.say(f"[fe2] stopped in load step {k} before macro iteration {it}; its state is checkpointed "
+                     f"in {self.out}, --resume continues the step from there")
+            raise KeyboardInterrupt
+
+    def _write_in_step(self, k, it, tally):
+        blobs = self.farm.restart_blobs()  # every instance's next run is a full setup, as after a resume
+        cpu = self.comm.gather(tally.cpu, root=0)
+        if self.comm.rank != 0:
+            return
+        history = self.qn.history if self.qn is not None else []
+        ck = checkpoints.InStep(step=k, iteration=it, state=self.state, farm_F=self.farm.F, F_last=self.F_last,
+                                P_last=self.P_last, tally=tally, history=history, cpu=cpu, blobs=blobs)
+        with self.res.step() as h5:
+            checkpoints.write_in_step(h5, ck)
+
+    def _restore_in_step(self, ck):
+        """The macro state of an in-step checkpoint (the farm was built from its restart files)."""
+        if ck.step != self.first:
+            raise SetupError(f"--resume: {self.out}: the checkpoint inside load step {ck.step} does not follow "
+                             f"the one of load step {self.first - 1}")
+        self.state, self.F_last, self.P_last = ck.state, ck.F_last, ck.P_last
+        if self.qn is not None:
+            self.qn.history = list(ck.history)
+        # this rank's CPU seconds before the stop (a rank that did not exist then starts at 0)
+        ck.tally.cpu = float(ck.cpu[self.comm.rank]) if self.comm.rank < len(ck.cpu) else 0.0
 
     def _finish_step(self, k, fint, iterations, micro, converged, t0, ratio):
         s = self.state
@@ -377,34 +437,11 @@ class FE2Run:
     # -- checkpoints ----------------------------------------------------------------
     def _write_checkpoint(self, h5, k, blobs):
         """The state after load step ``k`` into ``h5`` (the open step of the result file)."""
-        s = self.state
-        if "checkpoint" in h5:
-            del h5["checkpoint"]
-        g = h5.create_group("checkpoint")
-        for name, value in (("d", s.d), ("v", s.v), ("F", self.F_last), ("P", self.P_last)):
-            g.create_dataset(name, data=value)
-
-        g.attrs.update(step=k, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max, modulus=self.stable.modulus,
-                       instances=len(blobs), group_sizes=[len(grp) for grp in self.farm.groups])
-        for i, blob in enumerate(blobs):
-            g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
+        checkpoints.write_step(h5, k, self.state, self.F_last, self.P_last, self.stable.modulus,
+                               [len(grp) for grp in self.farm.groups], blobs)
 
     def _read_checkpoint(self):
-        ck = None
-        if self.comm.rank == 0:
-            import h5py
-
-            with h5py.File(self.out, "r") as h5:
-                if "checkpoint" not in h5:
-                    raise SetupError(f"--resume: {self.out} has no checkpoint (no load step completed)")
-                g = h5["checkpoint"]
-                a = dict(g.attrs)
-                ck = {"step": int(a["step"]), "modulus": float(a["modulus"]),
-                      "state": DRState(d=g["d"][()], v=g["v"][()], alpha=float(a["alpha"]), dt=float(a["dt"]),
-                                       kinetic_max=float(a["kinetic_max"])),
-                      "F": g["F"][()], "P": g["P"][()],
-                      "group_sizes": [int(n) for n in a["group_sizes"]] if "group_sizes" in a else None,
-                      "blobs": [g[f"instance-{i}"][()].tobytes() for i in range(int(a["instances"]))]}
+        ck = checkpoints.read(self.out) if self.comm.rank == 0 else None
         return self.comm.bcast(ck, root=0)
 
     def close(self):
