@@ -204,3 +204,21 @@ def test_an_output_that_cannot_be_written_is_a_message(tmp_path):
     code, _, err = run(SCENE, tmp_path / "file" / "x.h5")
     assert code == 2 and "Traceback" not in err, err
     assert "cannot make the folder" in err and "file" in err
+
+
+def test_a_quantity_new_to_a_resumed_file_gets_nan_in_the_earlier_rows(tmp_path):
+    """A later version records more per step: resuming an older file must not leave that dataset
+    shorter than the others (the next open would cut every dataset to it)."""
+    from rvelab.results import ResultFile
+
+    out = tmp_path / "old.h5"
+    with ResultFile(out, {"kind": "granular"}) as res:
+        for k in range(3):
+            res.append("D", {"F": np.eye(3) * (1 + k), "sigma": np.full((3, 3), k)})
+    with ResultFile(out, resume=True) as res:
+        res.append("D", {"F": np.eye(3) * 4, "sigma": np.full((3, 3), 3.0), "unjammed": 1.0})
+    with ResultFile(out, resume=True) as res:  # reopened: nothing cut
+        assert res.rows("D") == 4
+        new = res.read("D", "unjammed")
+        assert np.isnan(new[:3]).all() and new[3] == 1.0
+        assert np.array_equal(res.read("D", "sigma")[:, 0, 0], [0, 1, 2, 3])

@@ -56,3 +56,32 @@ def test_unbalanced_criterion_ends_every_load_step_in_equilibrium(tmp_path):
             g = h5[c]
             assert np.all(g["converged"][1:] == 1.0), c
             assert np.all(g["unbalanced_force"][1:] <= 1e-4), (c, g["unbalanced_force"][:])
+            # compressed, the 2D packing is jammed and never taken for a gas (at F = 1 under S it is one)
+            assert np.all(g["unjammed"][1:] == 0.0), c
+
+
+def test_a_packing_come_apart_ends_its_load_steps_as_a_gas_and_a_jammed_one_never(tmp_path):
+    """The 100-sphere cell of spheres-513-quick at rho 0.5 under the equilibrium criterion: D's frame
+    holds it jammed, under P it comes apart. P's steps end as unjammed (bulk coordination below 1 for
+    GAS_CHUNKS chunks) with a static stress near zero, instead of waiting for a chunk to end between
+    two collisions (16 000-200 000 steps per load step before); D's steps all reach the ratio."""
+    from rvelab.relax import GAS_CHUNKS
+    from rvelab.thesis.examples import example
+    from rvelab.thesis.runs import scene_path
+
+    path = scene_path(example("spheres-513"), tmp_path, quick=True, equilibrium=True)
+    path.write_text(path.read_text().replace('run = ["D", "P", "S"]', 'run = ["D", "P"]'))
+    scene = load_scene(path)
+    out = run_scene(scene, tmp_path / "eq.h5", progress=lambda line: None)
+    chunk, tol = scene["relax"]["chunk"], scene["relax"]["unbalanced_tol"]
+    with h5py.File(out) as h5:
+        D, P = h5["D"], h5["P"]
+        assert np.all(D["unjammed"][:] == 0) and np.all(D["unbalanced_force"][1:] <= tol)
+        gas = P["unjammed"][1:] == 1
+        assert gas.mean() > 0.8, P["unjammed"][:]
+        assert np.all(P["bulk_coordination"][1:][gas] < 1.0)
+        assert np.all(P["relax_steps"][1:][gas] >= GAS_CHUNKS * chunk)
+        assert np.all(P["unbalanced_force"][1:][~gas] <= tol)  # the others reached the ratio
+        k = 10  # the end of compression: D carries about 2e3, the gas nothing to speak of
+        assert np.abs(P["sigma"][k]).max() < 1e-3 * abs(D["sigma"][k, 0, 0])
+        assert np.all(P["relax_steps"][:] < scene["relax"]["max_steps"])

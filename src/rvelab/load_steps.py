@@ -173,7 +173,8 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
             record["configuration"] = configuration(lmp, rve.particles)
         if contacts is not None:
             ratio, worst = relax.unbalanced(lmp)
-            record.update(unbalanced_force=ratio, max_bulk_force=worst)
+            record.update(unbalanced_force=ratio, max_bulk_force=worst, unjammed=float(r.unjammed),
+                          bulk_coordination=relax.bulk_coordination(lmp))
             per_atom = contacts.counts(lmp)
             without, lost = contacts.update(per_atom)
             record.update(frame_contacts=per_atom, frame_without_contacts=without, frame_lost_contacts=lost)

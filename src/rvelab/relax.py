@@ -32,6 +32,16 @@ The end of a load step (``criterion``):
   (default 1e-3). The thesis's schedule damps the motion before the packing gets
   there (the ratio stays at 0.05-0.6 where it freezes): this criterion goes with
   ``cundall``, whose damping leaves the static state alone.
+
+  A packing that has come apart has no load-bearing state to reach: its static
+  stress is zero, and Cundall's damping, proportional to the force, does not
+  stop a grain in free flight. Such a packing is a granular gas, and the ratio
+  there only tells whether a chunk happened to end between collisions (16 000
+  to 200 000 steps per load step for the 100-sphere cell under P). A load step
+  therefore also ends once the bulk's mean coordination has stayed below
+  ``gas_coordination`` (default 1: fewer contacts than grains, far below the 4
+  of a jammed frictional packing in 3D, 3 in 2D) for :data:`GAS_CHUNKS` chunks in
+  a row. It is then recorded as ``unjammed`` and not converged. 0 turns this off.
 """
 
 from dataclasses import dataclass, field
@@ -39,6 +49,10 @@ from dataclasses import dataclass, field
 from rvelab.engine import commands
 
 FIX = "rvelab_relax"
+
+#: chunks in a row below gas_coordination before a load step ends as unjammed: a jammed packing
+#: that opens for a moment after an increment closes again within a few chunks
+GAS_CHUNKS = 20
 
 
 def thesis_alpha(n, alpha_g0, n_r0, alpha_bar):
@@ -53,6 +67,7 @@ class RelaxResult:
     kinetic_energy: float
     kinetic_energy_max: float
     history: list = field(default_factory=list)  # (relaxation step, E_kin) after each chunk
+    unjammed: bool = False  # ended as a granular gas (criterion "unbalanced", gas_coordination)
 
 
 class QuasiStatic:
@@ -110,12 +125,18 @@ class QuasiStatic:
             return mean_f / contact, max_f
         return (0.0 if mean_f == 0 else float("inf")), max_f
 
+    def bulk_coordination(self, lmp):
+        """Mean contacts per bulk particle (the frame left out, as in :meth:`unbalanced`)."""
+        if self.frame_tags is None:
+            raise ValueError(f"{self.where}: the bulk coordination needs the frame's tags (QuasiStatic frame_tags)")
+        return float(lmp.extract_compute("rvelab_unb_z", 0, 0))
+
     def kinetic_energy(self, lmp):
         return lmp.extract_compute("rvelab_ke", 0, 0) + lmp.extract_compute("rvelab_erot", 0, 0)
 
     def relax(self, lmp):
         p = self.p
-        kmax, n, history = 0.0, 0, []
+        kmax, n, history, gas = 0.0, 0, [], 0
         while n < p["max_steps"]:
             if p["method"] == "thesis":
                 alpha = thesis_alpha(n, p["alpha_g0"], p["n_r0"], p["alpha_bar"])
@@ -130,6 +151,9 @@ class QuasiStatic:
             floor = max(1e-14 * abs(lmp.get_thermo("pe")), 1e-24) * lmp.get_natoms()
             if p["criterion"] == "unbalanced":
                 done = self.unbalanced(lmp)[0] <= p["unbalanced_tol"]
+                gas = gas + 1 if not done and self.bulk_coordination(lmp) < p["gas_coordination"] else 0
+                if gas >= GAS_CHUNKS:
+                    return RelaxResult(n, False, ke, kmax, history, unjammed=True)
             else:
                 done = ke <= p["tol"] * kmax or kmax <= floor
             if done:
@@ -140,14 +164,19 @@ class QuasiStatic:
 def _unbalanced_computes(frame_tags, pair_compute):
     """Groups and computes of :meth:`QuasiStatic.unbalanced` (bulk = all but the frame)."""
     ids = " ".join(_ranges(sorted(frame_tags)))
-    column = "[4]" if pair_compute.startswith("rve/") else ""  # the ellipses' normal force, the pair force
+    ellipses = pair_compute.startswith("rve/")
+    column = "[4]" if ellipses else ""  # the ellipses' normal force, the pair force
+    # contacts per particle: the ellipses' own compute (a bounding-circle overlap is not one), else contact/atom
+    per_atom = "c_rvelab_unb_pairs" if ellipses else "c_rvelab_unb_cn"
     return [f"group rvelab_frame id {ids}" if ids else "group rvelab_frame empty",
             "group rvelab_bulk subtract all rvelab_frame",
             "variable rvelab_fmag atom sqrt(fx*fx+fy*fy+fz*fz)",
             "compute rvelab_unb_mean rvelab_bulk reduce ave v_rvelab_fmag",
             "compute rvelab_unb_max rvelab_bulk reduce max v_rvelab_fmag",
             f"compute rvelab_unb_pairs all {pair_compute}",
-            f"compute rvelab_unb_contact all reduce aveabs c_rvelab_unb_pairs{column} inputs local"]
+            f"compute rvelab_unb_contact all reduce aveabs c_rvelab_unb_pairs{column} inputs local"] + (
+            [] if ellipses else ["compute rvelab_unb_cn all contact/atom"]) + [
+            f"compute rvelab_unb_z rvelab_bulk reduce ave {per_atom}"]
 
 
 def _ranges(tags):

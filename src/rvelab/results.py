@@ -190,14 +190,19 @@ class ResultFile:
             h5.create_dataset(name, data=np.asarray(array, dtype=float))
 
     def append(self, group, record):
-        """Append one step: ``record`` maps dataset names to scalars or arrays."""
+        """Append one step: ``record`` maps dataset names to scalars or arrays.
+
+        A name new to a group that already has steps (a quantity a later version records, in a
+        resumed file) gets NaN in the earlier rows, so every dataset keeps the group's length.
+        """
         with self.step() as h5:
             g = h5.require_group(group)
+            before = max((ds.shape[0] for ds in self._row_datasets(g)), default=0)
             for i, (name, value) in enumerate(record.items()):
                 value = np.asarray(value, dtype=float)
                 if name not in g:
-                    g.create_dataset(name, shape=(0,) + value.shape, maxshape=(None,) + value.shape,
-                                     dtype=float, chunks=True)
+                    g.create_dataset(name, shape=(before,) + value.shape, maxshape=(None,) + value.shape,
+                                     dtype=float, chunks=True, fillvalue=np.nan)
                 ds = g[name]
                 ds.resize(ds.shape[0] + 1, axis=0)
                 ds[-1] = value

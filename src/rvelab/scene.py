@@ -114,6 +114,7 @@ SCHEMA = {
         "criterion": (str, "kinetic"),  # kinetic (the thesis's E_kin / E_kin,max) | unbalanced
         "tol": ((int, float), 1e-8),
         "unbalanced_tol": ((int, float), 1e-3),
+        "gas_coordination": ((int, float), 1.0),  # unbalanced: a load step of a packing come apart ends
         "max_steps": (int, 20000),
         "chunk": (int, 50),
         "alpha_g0": ((int, float), 20.0),
@@ -256,6 +257,8 @@ RULES = {
         "criterion": choice("kinetic", "unbalanced"),
         "tol": number(gt=0, lt=1),
         "unbalanced_tol": number(gt=0, lt=1, why="mean resultant on the bulk over the mean contact force"),
+        "gas_coordination": number(ge=0, why="contacts per bulk particle below which the packing is a gas "
+                                             "(criterion unbalanced); 0: off"),
         "max_steps": count(1),
         "chunk": count(1),
         "alpha_g0": number(ge=0, why="the thesis schedule's initial damping"),

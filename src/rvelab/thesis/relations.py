@@ -346,11 +346,19 @@ def criteria(thesis, equilibrium):
                             f"differ by {abs(st - se) / max(abs(st), abs(se), 1e-300) * 100:.3g} % of the larger"))
         rows.append(Row(f"{c}: coordination at the end of compression, thesis's criterion / equilibrium", "",
                         f"{thesis.at(c, 'coordination', k):.3g} / {equilibrium.at(c, 'coordination', k):.3g}", None))
-        u = equilibrium.groups[c]["unbalanced_force"][1:n]
-        rows.append(Row(f"{c}: equilibrium run: relaxation steps per load step (mean), largest unbalanced ratio",
-                        f"<= {tol:g}", f"{np.mean(equilibrium.groups[c]['relax_steps'][1:n]):.4g} "
+        g = equilibrium.groups[c]
+        u = g["unbalanced_force"][1:n]
+        # steps that ended as a granular gas (rvelab.relax, gas_coordination) have no ratio to reach
+        gas = (g["unjammed"][1:n] == 1) if "unjammed" in g else np.zeros(len(u), dtype=bool)
+        worst = f"{np.nanmax(u[~gas]):.2g}" if (~gas).any() else "-"
+        rows.append(Row(f"{c}: equilibrium run: relaxation steps per load step (mean), largest unbalanced ratio "
+                        f"of the jammed steps, steps ended as a gas",
+                        f"<= {tol:g}", f"{np.mean(g['relax_steps'][1:n]):.4g} "
                         f"(thesis's criterion: {np.mean(thesis.groups[c]['relax_steps'][1:n]):.4g}), "
-                        f"{np.nanmax(u):.2g}", bool(np.nanmax(u) <= tol)))
+                        f"{worst}, {int(gas.sum())} of {len(u)}",
+                        bool(np.all(u[~gas] <= tol)),
+                        "a gas: bulk coordination below gas_coordination, no static load-bearing state"
+                        if gas.any() else ""))
     return _named(rows, "criteria")
 
 
