@@ -358,6 +358,7 @@ class FE2Run:
         self._write_in_step(k, it, tally)
         if stop:
             self.stopped_together = True
+            self.comm.barrier()  # no rank exits (and has mpiexec end the others) before it is written
             self.say(f"[fe2] stopped in load step {k} before macro iteration {it}; its state is checkpointed "
                      f"in {self.out}, --resume continues the step from there")
             raise KeyboardInterrupt
