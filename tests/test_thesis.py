@@ -10,7 +10,7 @@ import pytest
 from rvelab.errors import SetupError
 from rvelab.scene import load_scene
 from rvelab.thesis.examples import BY_NAME, EXAMPLES
-from rvelab.thesis.runs import scene_path
+from rvelab.thesis.runs import EQUILIBRIUM_MAX_HOURS, scene_path
 
 RVELAB = [sys.executable, "-m", "rvelab"]
 
@@ -121,7 +121,9 @@ def test_the_equilibrium_variant_relaxes_with_cundall_to_the_unbalanced_criterio
     original = load_scene(Path(str(e.scene_file(quick=True))))
     for section in ("build", "contact", "constraints", "load"):  # the same RVE, law and path
         assert variant[section] == original[section], section
-    assert len(variant.text.splitlines()) == len(own.splitlines()) + 1
+    # criterion and max_hours added (rvelab check bounds Cundall's relaxation by max_steps per step)
+    assert len(variant.text.splitlines()) == len(own.splitlines()) + 2
+    assert variant["scene"]["max_hours"] == EQUILIBRIUM_MAX_HOURS > original["scene"]["max_hours"]
     with pytest.raises(SetupError, match="Cundall's damping, which does not turn elliptical grains"):
         scene_path(BY_NAME["ellipses-256"], tmp_path, equilibrium=True)
 

@@ -13,6 +13,8 @@ from pathlib import Path
 from rvelab.errors import SetupError
 
 DEFAULT_RESULTS = Path("results") / "thesis"
+#: [scene] max_hours of an equilibrium variant (rvelab check's bound on it is loose, see variant_text)
+EQUILIBRIUM_MAX_HOURS = 100.0
 
 
 def stem(example, quick=False, seed=None, equilibrium=False):
@@ -39,7 +41,10 @@ def variant_text(text, where, seed=None, equilibrium=False):
         if scene.get("relax", {}).get("method") != "thesis":
             raise SetupError(f"{where}: the equilibrium variant replaces [relax] method = \"thesis\", which "
                              f"this scene does not have")
-        values.update({"relax.method": "cundall", "relax.criterion": "unbalanced"})
+        # rvelab check bounds Cundall's relaxation by max_steps per load step (spheres-513: 70 h), where
+        # the runs take 1/50 of it (the quick variant: 26 s against 22 min): a limit that lets them run
+        values.update({"relax.method": "cundall", "relax.criterion": "unbalanced",
+                       "scene.max_hours": max(float(scene["scene"].get("max_hours", 0)), EQUILIBRIUM_MAX_HOURS)})
     return set_keys(text, values, where)
 
 
