@@ -42,8 +42,6 @@ from rvelab.library import min_det, output_array, penalty_modes, rve_count, set_
 from rvelab.outputs import RVEOutputs
 
 #: the LAMMPS fix style of each constraint
-#: commands after which an instance read from a restart file has run (its contact history unpacked)
-RUNS = {"run", "minimize", "rerun"}
 #: commands that declare fixes, computes and output without changing what a restart file holds
 DECLARATIONS = {"fix", "unfix", "compute", "uncompute", "fix_modify", "compute_modify", "thermo", "thermo_style",
                 "thermo_modify", "variable", "neighbor", "neigh_modify", "comm_modify"}
@@ -190,8 +188,11 @@ class LammpsRVE(OwnsLammps):
         except Exception:
             self.close()
             raise
-        # the restart file as read, while the instance is still in its state (see write_restart)
+        # the restart file as read and its time step: while the instance has not stepped since, it is
+        # still in that state (see write_restart); runs may come from relaxation schemes that call
+        # LAMMPS directly, so the time step, not the commands seen here, tells whether it has run
         self._restored = Path(restart).read_bytes() if restart is not None else None
+        self._restored_step = self.step if restart is not None else None
         self._changed_since_restart = False
 
     def _setup(self, data, restart, units, interactions, timestep, neighbor, relax_free, reference_frame):
@@ -289,14 +290,12 @@ class LammpsRVE(OwnsLammps):
         commands(self.lmp, lines, where=where or self.where)
 
     def _note_restart_state(self, lines):
-        """Track whether the instance has run, or been changed, since it was read from a restart file."""
+        """Note a command that may change an instance read from a restart file (anything but declarations)."""
         if getattr(self, "_restored", None) is None:
             return
         text = "\n".join([lines] if isinstance(lines, str) else list(lines))
         words = {ln.split()[0] for ln in text.splitlines() if ln.split() and not ln.lstrip().startswith("#")}
-        if words & RUNS:
-            self._restored = None  # the run's setup unpacked the history: a restart written now keeps it
-        elif words - DECLARATIONS:
+        if words - DECLARATIONS:
             self._changed_since_restart = True
 
     # -- F in -----------------------------------------------------------------------
@@ -412,6 +411,8 @@ class LammpsRVE(OwnsLammps):
         the file it was read from, or runs ``run 0`` first if commands or
         :meth:`set_F` changed it.
         """
+        if self._restored is not None and self.step != self._restored_step:
+            self._restored = None  # it has run: its setup unpacked the history, which LAMMPS now writes
         if self._restored is not None and not self._changed_since_restart:
             Path(path).write_bytes(self._restored)
             return
