@@ -65,6 +65,13 @@ def _blobs(g, count):
     return [g[f"instance-{i}"][()].tobytes() for i in range(count)]
 
 
+def _put_blobs(g, blobs):
+    """The instances' restart files into group ``g`` (``instance-0`` ...), with their count."""
+    g.attrs["instances"] = len(blobs)
+    for i, blob in enumerate(blobs):
+        g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
+
+
 def write_step(h5, k, state, F, P, modulus, group_sizes, blobs):
     """The state after load step ``k`` into ``h5`` (the open step of the result file); drops an in-step one."""
     if GROUP in h5:
@@ -73,9 +80,8 @@ def write_step(h5, k, state, F, P, modulus, group_sizes, blobs):
     for name, value in (("d", state.d), ("v", state.v), ("F", F), ("P", P)):
         g.create_dataset(name, data=value)
     g.attrs.update(step=k, alpha=state.alpha, dt=state.dt, kinetic_max=state.kinetic_max, modulus=modulus,
-                   instances=len(blobs), group_sizes=list(group_sizes))
-    for i, blob in enumerate(blobs):
-        g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
+                   group_sizes=list(group_sizes))
+    _put_blobs(g, blobs)
 
 
 def write_in_step(h5, ck):
@@ -100,9 +106,8 @@ def write_in_step(h5, ck):
         _put(g, name, value)
     g.attrs.update(step=ck.step, iteration=ck.iteration, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max,
                    micro=t.micro, micro_ok=bool(t.micro_ok), micro_ratio=t.micro_ratio, ratio=t.ratio,
-                   wall=t.wall, instances=len(ck.blobs))
-    for i, blob in enumerate(ck.blobs):
-        g.create_dataset(f"instance-{i}", data=np.frombuffer(blob, dtype=np.uint8))
+                   wall=t.wall)
+    _put_blobs(g, ck.blobs)
 
 
 def read(path):

@@ -153,9 +153,8 @@ class FE2Run:
         self.classes = weak_band_classes(mesh, m["weak_band"])
         #: the state inside the load step a resume continues (rvelab.fe2.checkpoint.InStep), else None
         self.in_step = None if checkpoint is None else checkpoint["in_step"]
-        restart = None if checkpoint is None else (self.in_step or checkpoint)
-        restart_blobs = None if restart is None else (restart.blobs if self.in_step else restart["blobs"])
-        self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per, restart=restart_blobs,
+        blobs = None if checkpoint is None else (self.in_step.blobs if self.in_step else checkpoint["blobs"])
+        self.farm = RVEFarm(ref.rve, mesh.npoints, self.micro, work, comm, per, restart=blobs,
                             group_sizes=sizes, classes=self.classes)
         if checkpoint is not None:  # the F the instances' restart files hold, where the next ramp starts
             self.farm.set_F(self.in_step.farm_F if self.in_step else checkpoint["F"])

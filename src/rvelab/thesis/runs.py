@@ -41,8 +41,8 @@ def variant_text(text, where, seed=None, equilibrium=False):
         if scene.get("relax", {}).get("method") != "thesis":
             raise SetupError(f"{where}: the equilibrium variant replaces [relax] method = \"thesis\", which "
                              f"this scene does not have")
-        # rvelab check bounds Cundall's relaxation by max_steps per load step (spheres-513: 70 h), where
-        # the runs take 1/50 of it (the quick variant: 26 s against 22 min): a limit that lets them run
+        # rvelab check bounds Cundall's relaxation by max_steps per load step: 70 h for spheres-513, whose
+        # full equilibrium run took 21 min on one core (the other ran another job): a limit that lets it run
         values.update({"relax.method": "cundall", "relax.criterion": "unbalanced",
                        "scene.max_hours": max(float(scene["scene"].get("max_hours", 0)), EQUILIBRIUM_MAX_HOURS)})
     return set_keys(text, values, where)
