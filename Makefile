@@ -23,8 +23,10 @@ $(VENV)/.installed: $(SOURCES)
 demo: setup
 	$(BIN)/rvelab demo --out results/default.h5
 
+# one pytest worker per core (pytest-xdist), a test file's tests on one worker so its module fixtures are
+# built once; the slowest tests listed at the end
 test: setup
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n auto --dist loadfile --durations=15
 
 test-slow: setup
 	$(BIN)/python -m pytest -q -m slow

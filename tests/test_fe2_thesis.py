@@ -136,6 +136,7 @@ def test_instances_keep_the_classes_apart_and_balanced():
                                                                   "go together"),
     (("weak_friction_angle = 27.0", "weak_friction_angle = 35.0"), "must be below the [contact] friction_angle"),
     (("118.25, 0.4]", "118.25, -1.0]"), "half_width must be > 0"),
+    (("[5.6, 0.0, 118.25, 0.4]", "[5.6, 0.0, 118.25]"), "[x0, y0, angle_deg, half_width] (four numbers)"),
     (("jam_pressure = 26666.666666666668", "jam_pressure = -1.0"), "[micro] jam_pressure"),
 ])
 def test_thesis_fe2_scene_errors_name_the_key(tmp_path, edit, message):
@@ -145,6 +146,19 @@ def test_thesis_fe2_scene_errors_name_the_key(tmp_path, edit, message):
     with pytest.raises(SetupError) as err:
         load_scene(path)
     assert message in str(err.value), str(err.value)
+
+
+def test_an_empty_weak_band_is_no_band(tmp_path):
+    """``weak_band = []`` is the default written out: no band, so no weak friction angle either."""
+    text = (THESIS / "6.3.2-biaxial.toml").read_text()
+    path = tmp_path / "none.toml"
+    path.write_text(text.replace("weak_band = [5.6, 0.0, 118.25, 0.4]", "weak_band = []")
+                    .replace("weak_friction_angle = 27.0", "weak_friction_angle = 0.0"))
+    scene = load_scene(path)
+    assert scene["macro"]["weak_band"] == [] and scene["micro"]["weak_friction_angle"] == 0.0
+    path.write_text(text.replace("weak_band = [5.6, 0.0, 118.25, 0.4]", "weak_band = []"))
+    with pytest.raises(SetupError, match="go together"):
+        load_scene(path)
 
 
 def test_a_dynamic_relaxation_load_step_ends_in_equilibrium(tmp_path):

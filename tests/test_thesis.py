@@ -128,6 +128,17 @@ def test_the_equilibrium_variant_relaxes_with_cundall_to_the_unbalanced_criterio
         scene_path(BY_NAME["ellipses-256"], tmp_path, equilibrium=True)
 
 
+@pytest.mark.parametrize("name", ["spheres-513", "spheres-4076"])
+def test_the_full_equilibrium_variants_pass_the_run_time_check(tmp_path, name):
+    """rvelab check bounds Cundall's relaxation by max_steps per load step (22 days for spheres-4076): the
+    variant's max_hours lets both full-size sphere examples start."""
+    from rvelab.check import preflight
+
+    plan = preflight(load_scene(scene_path(BY_NAME[name], tmp_path, equilibrium=True)))
+    assert plan.seconds / 3600 > 24  # above the default limit: the variant needs its own
+    assert plan.hours_limit == EQUILIBRIUM_MAX_HOURS
+
+
 def test_unknown_example_is_refused_with_the_allowed_names():
     run = subprocess.run(RVELAB + ["thesis", "run", "spheres-9"], capture_output=True, text=True, timeout=120)
     assert run.returncode == 2 and "unknown example 'spheres-9'; allowed: ellipses-256" in run.stderr

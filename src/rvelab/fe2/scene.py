@@ -84,8 +84,9 @@ FE2_RULES = {
         "ny": count(1),
         "element": choice("P1", "P2"),
         "F": numbers((4,), allowed="[F11, F12, F21, F22] (four numbers)"),
-        "weak_band": numbers((4,), allowed="[x0, y0, angle_deg, half_width] (four numbers): the elements whose "
-                                           "centroid lies within half_width of the line through (x0, y0)"),
+        "weak_band": numbers((0, 4), allowed="[x0, y0, angle_deg, half_width] (four numbers): the elements whose "
+                                              "centroid lies within half_width of the line through (x0, y0); "
+                                              "[]: no band"),
         "displacement": number(why="of the top nodes, negative: down"),
         "pressure": number(ge=0, why="confining, positive: compressive; a cohesionless packing carries no "
                                      "tension"),

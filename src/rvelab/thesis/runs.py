@@ -14,7 +14,7 @@ from rvelab.errors import SetupError
 
 DEFAULT_RESULTS = Path("results") / "thesis"
 #: [scene] max_hours of an equilibrium variant (rvelab check's bound on it is loose, see variant_text)
-EQUILIBRIUM_MAX_HOURS = 100.0
+EQUILIBRIUM_MAX_HOURS = 1000.0
 
 
 def stem(example, quick=False, seed=None, equilibrium=False):
@@ -41,8 +41,9 @@ def variant_text(text, where, seed=None, equilibrium=False):
         if scene.get("relax", {}).get("method") != "thesis":
             raise SetupError(f"{where}: the equilibrium variant replaces [relax] method = \"thesis\", which "
                              f"this scene does not have")
-        # rvelab check bounds Cundall's relaxation by max_steps per load step: 70 h for spheres-513, whose
-        # full equilibrium run took 21 min on one core (the other ran another job): a limit that lets it run
+        # rvelab check bounds Cundall's relaxation by max_steps per load step: 70 h for spheres-513 (its full
+        # equilibrium run took 21 min on one core, the other running another job), 22 days for spheres-4076;
+        # a limit that lets both run
         values.update({"relax.method": "cundall", "relax.criterion": "unbalanced",
                        "scene.max_hours": max(float(scene["scene"].get("max_hours", 0)), EQUILIBRIUM_MAX_HOURS)})
     return set_keys(text, values, where)
