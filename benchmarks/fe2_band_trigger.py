@@ -21,6 +21,9 @@ through the specimen's centre). Per case:
   phi_m = 33 is at 61.5, i.e. 118.5 measured as the line rises to the left);
 * iterations, micro steps and wall time.
 
+Cost: load step 1 of the default case took 44 macro iterations and 27 s on
+one core shared with two other jobs.
+
 Each case is a result file in ``--results`` (default
 benchmarks/results/fe2_band), resumed if it is there; the table is printed and
 written as Markdown (``--summary``), the figure to ``--png`` (load-displacement,
@@ -92,7 +95,7 @@ def summarise(out, band, half_width):
     with h5py.File(out, "r") as h5:
         g = h5["fe2"]
         data = {k: g[k][()] for k in ("displacement", "load", "F", "d", "macro_iterations", "micro_steps",
-                                      "wall_time", "axial_strain", "friction_angle")}
+                                      "wall_time", "axial_strain", "friction_angle", "converged")}
         verts, tris = h5["mesh/vertices"][()], h5["mesh/triangles"][()].astype(int)
         stopped = h5.attrs.get("stopped", "")
     per_element = len(data["F"][-1]) // len(tris)
@@ -104,7 +107,7 @@ def summarise(out, band, half_width):
     top = gamma >= np.quantile(gamma, 0.9)
     k = int(np.argmax(data["load"]))
     j = int(np.argmax(data["friction_angle"]))
-    return {"steps": len(data["load"]) - 1, "stopped": stopped, "peak": float(data["load"][k]),
+    return {"steps": len(data["load"]) - 1, "stopped": stopped, "converged": int(data["converged"][1:].sum()), "peak": float(data["load"][k]),
             "d_peak": float(-data["displacement"][k]), "end_over_peak": float(data["load"][-1] / data["load"][k]),
             "phi_m": float(data["friction_angle"][j]), "phi_strain": float(data["axial_strain"][j]),
             "zone_ratio": float(gamma[zone].mean() / gamma[~zone].mean()),
@@ -120,12 +123,12 @@ def table(rows, args, band):
              f"to d = -2; trigger: the elements "
              f"within {args.half_width:g} of the line at {band[2]:g} deg through ({band[0]:g}, {band[1]:g}), "
              f"30 deg elsewhere.", "",
-             "| trigger | load steps | peak load | d at the peak | end / peak | largest phi_m (deg) | at -ln(H/H0) "
+             "| trigger | load steps (converged) | peak load | d at the peak | end / peak | largest phi_m (deg) | at -ln(H/H0) "
              "| shear strain in the trigger's elements / elsewhere | band orientation (deg) | iterations "
              "| micro steps | wall (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, s in rows:
-        steps = f"{s['steps']}" + (f" (stopped: {s['stopped']})" if s["stopped"] else "")
+        steps = f"{s['steps']} ({s['converged']})" + (f" (stopped: {s['stopped']})" if s["stopped"] else "")
         lines.append(f"| {name} | {steps} | {s['peak']:.4g} | {s['d_peak']:.2f} | {s['end_over_peak']:.3f} "
                      f"| {s['phi_m']:.1f} | {s['phi_strain']:.3g} | {s['zone_ratio']:.2f} | {s['orientation']:.0f} "
                      f"| {s['iterations']} | {s['micro']} | {s['wall']:.0f} |")
@@ -182,6 +185,7 @@ def main():
     ap.add_argument("--results", default=str(HERE / "results" / "fe2_band"))
     ap.add_argument("--png", default=str(HERE.parent / "doc" / "figures" / "fe2-band-trigger.png"))
     ap.add_argument("--summary", default=str(HERE / "summaries" / "fe2-band-trigger.md"))
+    ap.add_argument("--report", action="store_true", help="only the table and figure of the result files there")
     args = ap.parse_args()
 
     results = Path(args.results)
@@ -189,10 +193,14 @@ def main():
     for angle in [None, *args.angles]:
         path, band = case_scene(results, angle, args)
         out = path.with_suffix(".h5")
-        wall = run_case(path, out)
         name = "none" if angle is None else f"{angle:g} deg"
-        rows.append((name, summarise(out, band, args.half_width)))
-        print(f"{name}: {rows[-1][1]['steps']} load steps, {wall:.0f} s this run", flush=True)
+        if not args.report:
+            wall = run_case(path, out)  # a stop signal checkpoints the case; run again to resume it
+            print(f"{name}: {wall:.0f} s this run", flush=True)
+        if out.exists():
+            rows.append((name, summarise(out, band, args.half_width)))
+    if not rows:
+        raise SystemExit(f"no result files in {results}: run without --report first")
     text = table(rows, args, band)
     print("\n" + text)
     Path(args.summary).write_text(text + "\n")
