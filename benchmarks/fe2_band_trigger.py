@@ -119,8 +119,8 @@ def summarise(out, band, half_width):
 
 def table(rows, args, band):
     lines = [f"Reduced 6.3.2-biaxial: {args.particles}-disc RVEs, {args.nx} x {args.ny} squares halved "
-             f"({2 * args.nx * args.ny} P1 triangles and RVEs), the first {rows[0][1]['steps']} of the 40 load steps "
-             f"to d = -2; trigger: the elements "
+             f"({2 * args.nx * args.ny} P1 triangles and RVEs), {args.load_steps or 40} of the 40 load steps to "
+             f"d = -2 (a case short of them is still to be resumed); trigger: the elements "
              f"within {args.half_width:g} of the line at {band[2]:g} deg through ({band[0]:g}, {band[1]:g}), "
              f"30 deg elsewhere.", "",
              "| trigger | load steps (converged) | peak load | d at the peak | end / peak | largest phi_m (deg) | at -ln(H/H0) "

@@ -183,3 +183,21 @@ def test_a_dynamic_relaxation_load_step_ends_in_equilibrium(tmp_path):
             fint = problem.mesh.internal_force(g["P"][k])
             r = problem.external(k) - fint
             assert np.linalg.norm(r[free]) <= scene["macro"]["residual_tol"] * np.linalg.norm(fint), k
+
+
+def test_the_unjammed_row_counts_rves_by_their_place_in_the_element():
+    """Two P2 triangles (three sampling points each) over three load steps: the stressless RVEs are
+    counted at the load step with most of them and by their sampling point within the element."""
+    from types import SimpleNamespace
+
+    from rvelab.thesis.fe2_relations import fe2_unjammed
+
+    P = np.ones((3, 6, 3, 3)) * 1e4
+    P[1, [0, 3]] = 0.0  # load step 1: the first point of both elements
+    P[2, [0, 4]] = 0.0  # load step 2: the first of one, the second of the other
+    run = SimpleNamespace(data={"P": P}, mesh={"triangles": np.zeros((2, 3))})
+    row, = fe2_unjammed([run])
+    assert row.rvelab.startswith("at most 2 of 6 (load step 1); 2 load steps with any")
+    assert row.rvelab.endswith("3 / 1 / 0 at sampling point 1 / 2 / 3 of their element")
+    run.mesh = {"triangles": np.zeros((6, 3))}  # P1: one point per element, nothing to tell
+    assert fe2_unjammed([run])[0].rvelab.endswith("2 load steps with any")

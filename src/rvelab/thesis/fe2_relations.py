@@ -184,12 +184,25 @@ def fe2_unjammed(results):
     for r in results:
         P = r.data["P"]
         scale = np.abs(P).max(axis=(1, 2, 3), keepdims=True)
-        free = (np.abs(P).max(axis=(2, 3)) <= 1e-6 * scale[:, :, 0, 0]).sum(axis=1)
+        stressless = np.abs(P).max(axis=(2, 3)) <= 1e-6 * scale[:, :, 0, 0]  # (load steps, RVEs)
+        free = stressless.sum(axis=1)
         k = int(np.argmax(free))
         rows.append(Row("RVEs without stress (come apart) at a load step's end", "not reported",
                         f"at most {int(free[k])} of {P.shape[1]} (load step {k}); {int((free > 0).sum())} load "
-                        f"steps with any", None))
+                        f"steps with any" + _within_elements(stressless, r.mesh), None))
     return rows
+
+
+def _within_elements(stressless, mesh):
+    """Where in their elements the stressless RVEs sit, for elements of several sampling points: a point
+    without stiffness among stiff ones leaves zero-energy modes in its element (doc/fe2.md)."""
+    elements = len(mesh.get("triangles", ()))
+    per = stressless.shape[1] // elements if elements else 1
+    if per < 2 or not stressless.any():
+        return ""
+    counts = np.bincount(np.nonzero(stressless)[1] % per, minlength=per)
+    return (f"; over all load steps, {' / '.join(str(int(c)) for c in counts)} at sampling point "
+            f"{' / '.join(str(i + 1) for i in range(per))} of their element")
 
 
 FE2_RELATIONS = {f.__name__: f for f in (fe2_peak, fe2_drop, fe2_effort, fe2_equilibrium, fe2_contacts,
