@@ -92,6 +92,8 @@ def band_orientation(centroids, weight):
 
 def summarise(out, band, half_width):
     """The measures of one result file (see the module docstring)."""
+    from rvelab.fe2.solver import near_band
+
     with h5py.File(out, "r") as h5:
         g = h5["fe2"]
         data = {k: g[k][()] for k in ("displacement", "load", "F", "d", "macro_iterations", "micro_steps",
@@ -101,9 +103,7 @@ def summarise(out, band, half_width):
     per_element = len(data["F"][-1]) // len(tris)
     gamma = shear_strain(data["F"][-1]).reshape(len(tris), per_element).mean(axis=1)
     centroids = verts[tris].mean(axis=1)
-    x0, y0, angle = (float(v) for v in band[:3])
-    t = np.radians(angle)
-    zone = np.abs(-(centroids[:, 0] - x0) * np.sin(t) + (centroids[:, 1] - y0) * np.cos(t)) <= half_width
+    zone = near_band(centroids, [*band[:3], half_width])  # the same elements in every case
     top = gamma >= np.quantile(gamma, 0.9)
     k = int(np.argmax(data["load"]))
     j = int(np.argmax(data["friction_angle"]))

@@ -69,12 +69,17 @@ def weak_band_classes(mesh, band):
     classes = np.zeros(mesh.npoints, dtype=int)
     if not band:
         return classes
+    centroids = mesh.mesh.p[:, mesh.mesh.t].mean(axis=1).T  # (nelems, 2)
+    classes[np.repeat(near_band(centroids, band), mesh.per_element)] = 1
+    return classes
+
+
+def near_band(points, band):
+    """Which of ``points`` (n, 2) lie within ``band`` = [x0, y0, angle_deg, half_width] of its line."""
     x0, y0, angle, half = (float(v) for v in band)
     t = np.radians(angle)
-    c = mesh.mesh.p[:, mesh.mesh.t].mean(axis=1)  # (2, nelems) element centroids
-    distance = np.abs(-(c[0] - x0) * np.sin(t) + (c[1] - y0) * np.cos(t))
-    classes[np.repeat(distance <= half, mesh.per_element)] = 1
-    return classes
+    points = np.asarray(points, dtype=float)
+    return np.abs(-(points[:, 0] - x0) * np.sin(t) + (points[:, 1] - y0) * np.cos(t)) <= half
 
 
 def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=False):
