@@ -148,3 +148,30 @@ print("ase" in sys.modules, "rvelab.sampling" in sys.modules, "rvelab.relax" in 
     assert run.returncode == 0, run.stderr[-2000:]
     ase, sampling, relax = run.stdout.split()[-3:]
     assert (ase, sampling, relax) == ("False", "False", "True")
+
+
+def test_a_refused_constraint_leaves_its_reason_in_the_file_and_runs_once_mended(tmp_path):
+    """S with a penalty unstable at the time step is refused at its setup: D stays on disk, the file
+    says why (``refused_S``, which the thesis report prints); resumed with the penalty mended, S runs
+    and the reason is cleared."""
+    from rvelab.errors import SetupError
+    from rvelab.thesis.relations import Result, criteria
+
+    text = open(f"{SCENES}/granular-2d-quick.toml").read().replace(
+        'run = ["D", "P", "S"]', 'run = ["D", "S"]\nenforce = "penalty"')
+    (tmp_path / "ok.toml").write_text(text)
+    (tmp_path / "bad.toml").write_text(text.replace('enforce = "penalty"', 'enforce = "penalty"\npenalty_S = [1e12]'))
+    quiet = {"progress": lambda line: None}
+    reference = run_scene(load_scene(tmp_path / "ok.toml"), tmp_path / "ok.h5", **quiet)
+    with pytest.raises(SetupError, match=r"penalty_S = \[1000000000000\.0\] is unstable") as refusal:
+        run_scene(load_scene(tmp_path / "bad.toml"), tmp_path / "run.h5", **quiet)
+    with h5py.File(tmp_path / "run.h5") as h5:
+        assert "S" not in h5 and len(h5["D"]["F"]) == len(build_path(load_scene(tmp_path / "ok.toml")["load"], 2)) + 1
+        assert h5.attrs["refused_S"] == str(refusal.value)
+    rows = criteria(Result(reference), Result(tmp_path / "run.h5"))
+    assert [r.note for r in rows if r.quantity == "S: equilibrium run"] == [str(refusal.value)]
+    # the same file resumed with S's penalty left to the fix
+    (tmp_path / "bad.toml").write_text(text)
+    run_scene(load_scene(tmp_path / "bad.toml"), tmp_path / "run.h5", resume=True, allow_changes=True, **quiet)
+    with h5py.File(tmp_path / "run.h5") as h5:
+        assert len(h5["S"]["F"]) == len(h5["D"]["F"]) and not h5.attrs["refused_S"]

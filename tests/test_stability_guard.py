@@ -125,3 +125,81 @@ def test_limit_carries_the_force_to_acceleration_factor_of_the_unit_style(lmp_fa
         lmp.command("run 400 post no")
         residual.append(lmp.extract_fix("C", 0, 1, 19))
     assert max(residual) < 0.5  # angstrom: bounded, not blown up
+
+
+def spring_energy_ratio(lmp, omega_dt, gamma, steps=3000):
+    """A sphere on a linear spring (fix spring/self) under velocity Verlet with Cundall's damping
+    ``gamma``, stepped at ``omega_dt``: its energy after ``steps`` over the start (inf if it flew off)."""
+    k = 1.0e4
+    lmp.commands_string(f"""
+        units lj
+        atom_style sphere
+        boundary f f f
+        region box block -1e3 1e3 -1e3 1e3 -1e3 1e3
+        create_box 1 box
+        create_atoms 1 single 0 0 0
+        set group all diameter 1.0 mass 1.0
+        fix S all spring/self {k}
+        fix_modify S energy yes
+        displace_atoms all move 0.01 0.02 -0.015
+        fix I all nve/sphere
+        fix D all damping/cundall {gamma} {gamma}
+        timestep {omega_dt / k ** 0.5}
+        thermo_style custom step pe ke
+        run 0
+    """)
+    e0 = lmp.get_thermo("pe") + lmp.get_thermo("ke")
+    try:
+        lmp.command(f"run {steps}")
+    except Exception as err:  # the atom left the box: unstable
+        assert "Lost atoms" in str(err)
+        return float("inf")
+    return (lmp.get_thermo("pe") + lmp.get_thermo("ke")) / e0
+
+
+@pytest.mark.parametrize("gamma", [0.3, 0.7])
+def test_cundall_damping_lowers_the_stable_omega_dt_to_two_over_root_one_plus_gamma(lmp_factory, gamma):
+    """-gamma |f| sign(v) makes the spring 1 + gamma times stiffer while the particle moves away from
+    rest: just below 2 / sqrt(1 + gamma) the motion dies out, just above it blows up (undamped: stable)."""
+    from rvelab.stability import stable_omega_dt
+
+    limit = stable_omega_dt(gamma)
+    assert limit == pytest.approx(2 / (1 + gamma) ** 0.5) and limit < 2
+    assert spring_energy_ratio(lmp_factory(), 0.99 * limit, gamma) < 1e-6
+    assert spring_energy_ratio(lmp_factory(), 1.01 * limit, gamma) > 1e6
+    assert spring_energy_ratio(lmp_factory(), 1.01 * limit, 0.0) < 10  # the same step without the damping
+
+
+def test_a_scene_under_cundall_damping_refuses_a_penalty_stable_only_without_it(tmp_path):
+    """granular-2d-quick's D penalty at omega dt = 1.8 (below 2, above 1.534 = 2 / sqrt(1.7)): refused
+    before LAMMPS runs under [relax] method = "cundall", naming the damping, the limit and the largest
+    stable eps_f; accepted under the thesis's integrator."""
+    import functools
+
+    from rvelab.errors import SetupError
+    from rvelab.scene import load_scene
+    from rvelab.scene_rve import prepare_rve, scene_rve
+
+    def scene_with(method, penalty=""):
+        text = open("inputs/scenes/granular-2d-quick.toml").read()
+        text = text.replace('run = ["D", "P", "S"]', f'run = ["D", "P", "S"]\nenforce = "penalty"\n{penalty}')
+        (tmp_path / f"{method}.toml").write_text(text.replace('method = "cundall"', f'method = "{method}"'))
+        return load_scene(tmp_path / f"{method}.toml")
+
+    data, frame, _ = prepare_rve(scene_with("cundall"), tmp_path, False)
+    probe = scene_rve(scene_with("cundall"), "D", data, frame, tmp_path)
+    probe.run(0)  # the fix chooses its penalty: omega dt = 0.5 of the stiffest mode
+    stiffest = max((m for m in probe.stability_limits() if not m.rotational), key=lambda m: m.lam)
+    assert stiffest.omega_dt == pytest.approx(0.5, rel=1e-9)
+    eps, eps_c = stiffest.eps * (1.8 / 0.5) ** 2, next(m.eps for m in probe.stability_limits() if m.rotational)
+    probe.close()
+    scene_with = functools.partial(scene_with, penalty=f"penalty_D = [{eps!r}, {eps_c!r}]")
+
+    with pytest.raises(SetupError) as refusal:
+        scene_rve(scene_with("cundall"), "D", data, frame, tmp_path)
+    msg = str(refusal.value)
+    assert 'under [relax] method = "cundall" (cundall = 0.7: stable only for omega dt < 1.534' in msg
+    m = re.search(r"omega dt = ([0-9.]+) >= 1.534 at dt 0.002; the largest stable eps_f is ([0-9.eE+-]+)", msg)
+    assert float(m.group(1)) == pytest.approx(1.8, abs=1e-3)
+    assert float(m.group(2)) == pytest.approx(eps * (2 / 1.7 ** 0.5 / 1.8) ** 2, rel=1e-4)
+    scene_rve(scene_with("thesis"), "D", data, frame, tmp_path).close()

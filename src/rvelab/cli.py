@@ -15,7 +15,8 @@ import rvelab
 from rvelab.runners import DEFAULT_PLOT, PLOTS, RUNNERS, function as _function
 
 ALLOW_CHANGES = ("with --resume: accept a scene changed in what cannot alter completed steps "
-                 "([output] keys, load steps appended at the end, another rvelab version)")
+                 "([output] keys, load steps appended at the end, the penalty of a constraint not yet run, "
+                 "another rvelab version)")
 
 
 def default_scene(quick=False):

@@ -8,7 +8,8 @@ after the other (:func:`rvelab.scene_rve.scene_rve`); a load step is
 instance is written to a restart file (``<out>.work/<C>-<k>.restart``) before
 the step is appended to the result file, so ``resume=True`` continues every
 constraint from its last recorded step with contacts, reference positions and
-F exactly as they were. SIGTERM and Ctrl-C stop the run between LAMMPS
+F exactly as they were. A constraint refused at its setup leaves the reason in the file
+(attribute ``refused_<C>``) and the constraints before it on disk. SIGTERM and Ctrl-C stop the run between LAMMPS
 commands and leave the file valid (:func:`rvelab.lifecycle.run_lifecycle`).
 """
 
@@ -58,7 +59,7 @@ def run_scene(scene, out, resume=False, progress=print, allow_changes=False):
                     raise SetupError(f"scene {scene.name}: --resume: {c} completed {done} load steps, but the "
                                      f"restart file {restart_file(work, c, done - 1)} of the last one is "
                                      f"missing; start the run anew without --resume")
-                rve = scene_rve(scene, c, data, frame, work, done)
+                rve = _constraint_rve(scene, c, data, frame, work, done, res)
                 contact_rows = res.read(c, "frame_contacts", done) if done else None
                 step = load_step(scene, rve, c, frame, contact_rows, notices)
                 say.start(done)
@@ -94,6 +95,21 @@ def run_scene(scene, out, resume=False, progress=print, allow_changes=False):
             for line in notices.summary():
                 say(f"summary: {line}")
     return out
+
+
+def _constraint_rve(scene, c, data, frame, work, done, res):
+    """:func:`scene_rve` of constraint ``c``; a refusal (e.g. a penalty unstable at the time step) is
+    kept in the result file as attribute ``refused_<c>`` beside the constraints already run, and
+    cleared once the constraint is set up."""
+    key = f"refused_{c}"
+    try:
+        rve = scene_rve(scene, c, data, frame, work, done)
+    except SetupError as err:
+        res.set_attrs({key: str(err)})
+        raise
+    if res.attrs.get(key):
+        res.set_attrs({key: ""})
+    return rve
 
 
 def check_increments(scene, path):

@@ -53,7 +53,8 @@ STYLES = {"D": "rve/linear", "P": "rve/periodic", "S": "rve/traction"}
 class StabilityLimit:
     """One penalty mode of the stability guard, at time step ``timestep``.
 
-    ``omega^2 = eps * lam``; an explicit step is stable for ``omega dt < 2``.
+    ``omega^2 = eps * lam``; an explicit step is stable for ``omega dt < limit``: 2, or
+    less under Cundall's damping (:func:`rvelab.stability.stable_omega_dt`).
     ``eps`` is the fix's penalty (None if the fix will choose it at its first
     run, for ``omega dt = 0.5`` of the stiffest mode, which :attr:`eps_default`
     gives).
@@ -64,6 +65,7 @@ class StabilityLimit:
     lam: float  # omega^2 / eps
     eps: float  # the penalty now, or None
     timestep: float
+    limit: float = 2.0  # the largest stable omega dt of the integrator and damping
 
     @property
     def eps_name(self):
@@ -73,12 +75,12 @@ class StabilityLimit:
     @property
     def largest_eps(self):
         """The largest stable penalty at :attr:`timestep`."""
-        return 4.0 / (self.lam * self.timestep ** 2)
+        return (self.limit / self.timestep) ** 2 / self.lam
 
     @property
     def largest_timestep(self):
         """The largest stable time step for the penalty (NaN if it is still to be chosen)."""
-        return 2.0 / math.sqrt(self.eps * self.lam) if self.eps else float("nan")
+        return self.limit / math.sqrt(self.eps * self.lam) if self.eps else float("nan")
 
     @property
     def omega_dt(self):
@@ -431,17 +433,19 @@ class LammpsRVE(OwnsLammps):
             os.unlink(name)
 
     # -- stability ------------------------------------------------------------------
-    def stability_limits(self, timestep=None):
-        """The guard's penalty modes as :class:`StabilityLimit` at ``timestep`` (default: the instance's)."""
+    def stability_limits(self, timestep=None, limit=2.0):
+        """The guard's penalty modes as :class:`StabilityLimit` at ``timestep`` (default: the instance's),
+        stable for ``omega dt < limit`` (2; under Cundall's damping :func:`rvelab.stability.stable_omega_dt`)."""
         modes, eps_f, eps_c = penalty_modes(self.lmp, self.fix_id)
         dt = self.timestep if timestep is None else float(timestep)
-        return [StabilityLimit(name, rot, lam, eps_c if rot else eps_f, dt) for name, lam, rot in modes]
+        return [StabilityLimit(name, rot, lam, eps_c if rot else eps_f, dt, limit) for name, lam, rot in modes]
 
-    def check_stability(self, timestep=None):
-        """Raise :class:`StabilityError` if a penalty mode is unstable at ``timestep`` (as the fix's guard would)."""
-        bad = [m for m in self.stability_limits(timestep) if m.eps and not m.omega_dt < 2.0]
+    def check_stability(self, timestep=None, limit=2.0):
+        """Raise :class:`StabilityError` if a penalty mode is unstable at ``timestep`` (as the fix's guard
+        would for ``limit`` 2; pass :func:`rvelab.stability.stable_omega_dt` when Cundall's damping runs)."""
+        bad = [m for m in self.stability_limits(timestep, limit) if m.eps and not m.omega_dt < limit]
         if bad:
             raise StabilityError(f"{self.where}: " + "; ".join(
-                f"{m.mode}: omega dt = {m.omega_dt:.4g} >= 2 at dt {m.timestep:.6g}; the largest stable "
+                f"{m.mode}: omega dt = {m.omega_dt:.4g} >= {limit:.4g} at dt {m.timestep:.6g}; the largest stable "
                 f"{m.eps_name} is {m.largest_eps:.6g}, the largest stable dt {m.largest_timestep:.6g}"
                 for m in bad))

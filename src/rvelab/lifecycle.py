@@ -166,12 +166,12 @@ def _check_resumable(scene, out, allow_changes):
     try:
         with h5py.File(out, "r") as h5:
             attrs = dict(h5.attrs)
-            rows = max([g["F"].shape[0] for g in h5.values() if isinstance(g, h5py.Group) and "F" in g],
-                       default=0)
+            done = {name: g["F"].shape[0] for name, g in h5.items() if isinstance(g, h5py.Group) and "F" in g}
     except OSError as err:
         raise SetupError(f"--resume: {out} is not a readable result file ({err}); start the run anew "
                          f"without --resume (the file is left as it is)") from None
-    return check_resume(scene, attrs, rows, allow_changes)
+    return check_resume(scene, attrs, max(done.values(), default=0), allow_changes,
+                        started={name for name, n in done.items() if n})
 
 
 def record_resumed_scene(res, scene, paths):

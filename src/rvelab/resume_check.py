@@ -6,8 +6,10 @@ compares the stored scene with the given one key by key, after validation
 (so comments, layout and defaults written out make no difference):
 
 * ``[scene] description``, ``max_hours`` and ``max_memory_gb`` may always change;
-* with ``allow_changes``: ``[output]`` keys, the versions, and a ``[load]``
-  path whose completed load steps are unchanged (steps appended at the end);
+* with ``allow_changes``: ``[output]`` keys, the versions, a ``[load]``
+  path whose completed load steps are unchanged (steps appended at the end),
+  and ``[constraints] penalty_<C>`` of a constraint with no completed step
+  (one refused at its setup, :mod:`rvelab.driver`);
 * anything else is refused with the keys that differ.
 
 A stored scene that does not say ``[constraints] enforce`` is compared with
@@ -63,11 +65,18 @@ def _completed_path_unchanged(old_scene, new_scene, rows):
     return len(b) >= done and np.array_equal(a[:done], b[:done])
 
 
-def check_resume(scene, attrs, rows, allow_changes=False):
+def _not_started_penalty(section, key, started):
+    """``[constraints] penalty_<C>`` of a constraint without a completed step: it alters none."""
+    return (started is not None and section == "constraints" and key.startswith("penalty_")
+            and key.removeprefix("penalty_") not in started)
+
+
+def check_resume(scene, attrs, rows, allow_changes=False, started=None):
     """Refuse resuming a file written by another scene (or code version), naming what differs.
 
     ``attrs`` are the result file's attributes, ``rows`` the most steps any of
-    its groups completed. Returns the differences that were allowed.
+    its groups completed, ``started`` the groups with a completed step (None:
+    every group). Returns the differences that were allowed.
     """
     from rvelab.scene import validate
 
@@ -89,7 +98,8 @@ def check_resume(scene, attrs, rows, allow_changes=False):
             allowed.append((s, k, a, b))
         elif allow_changes and (s in HARMLESS_SECTIONS
                                 or (s == "load" and scene.kind != "fe2"
-                                    and _completed_path_unchanged(old, scene, rows))):
+                                    and _completed_path_unchanged(old, scene, rows))
+                                or _not_started_penalty(s, k, started)):
             allowed.append((s, k, a, b))
         else:
             refused.append((s, k, a, b))
@@ -103,7 +113,8 @@ def check_resume(scene, attrs, rows, allow_changes=False):
         lines = "; ".join(f"[{s}] {k}: {_show(a)} in the file, {_show(b)} now" for s, k, a, b in refused)
         hint = ("" if allow_changes else
                 " (--allow-changes accepts changes that cannot alter completed steps: [output] keys, load "
-                "steps appended at the end of the path, another code version)")
+                "steps appended at the end of the path, the penalty of a constraint not yet run, another code "
+                "version)")
         raise SetupError(f"--resume: scene {scene.path} differs from the one that wrote the result file: "
                          f"{lines}. Resume with the scene as it was, or start anew without --resume{hint}")
     return allowed

@@ -204,13 +204,16 @@ def atomistic_dump_computes(scene, dimension, every):
 def _check_penalty(rve, scene, c):
     """A scene's own penalty must be stable at its time step: refused before LAMMPS runs, naming the keys."""
     from rvelab.errors import StabilityError
+    from rvelab.stability import relax_damping_note, relax_omega_dt
 
+    relax = scene["relax"] if scene.has("relax") else None
     try:
-        rve.check_stability()
+        rve.check_stability(limit=relax_omega_dt(relax))
     except StabilityError as err:
         rve.close()
         raise SetupError(f"scene {scene.path}: [constraints] penalty_{c} = {scene['constraints'][f'penalty_{c}']} "
-                         f"is unstable at [scene] timestep = {scene['scene']['timestep']}: {err}") from None
+                         f"is unstable at [scene] timestep = {scene['scene']['timestep']}"
+                         f"{relax_damping_note(relax)}: {err}") from None
 
 
 def _mean_radius(lmp):

@@ -1,7 +1,8 @@
 """Explicit-integration stability of stiff contacts, and deformations too extreme to drive.
 
-Velocity Verlet is stable for a linear mode only if ``omega dt < 2``. The rve
-fixes check their own penalty modes (``rve_fix_common.rst``); this module does
+Velocity Verlet is stable for a linear mode only if ``omega dt < 2``, and under
+Cundall's local damping only if ``omega dt < 2 / sqrt(1 + cundall)``
+(:func:`stable_omega_dt`). The rve fixes check their own penalty modes (``rve_fix_common.rst``); this module does
 the same for Hertzian contacts, whose stiffness grows with the overlap, and
 checks a prescribed F before it is handed to a fix.
 
@@ -86,6 +87,34 @@ def hertz_max_overlap(speed, E_eff, R_eff, m_eff):
 def hertz_contact_time(speed, E_eff, R_eff, m_eff):
     """Duration of an undamped Hertzian impact at relative ``speed``."""
     return HERTZ_TIME * hertz_max_overlap(speed, E_eff, R_eff, m_eff) / speed
+
+
+def stable_omega_dt(cundall=0.0):
+    """The largest stable ``omega dt`` of a linear mode under velocity Verlet with Cundall's local
+    damping (``fix damping/cundall``, coefficient ``cundall``; 0: none): ``2 / sqrt(1 + cundall)``.
+
+    The damping force ``-cundall |f| sign(v)`` adds ``cundall f`` to the restoring force while a
+    particle moves away from rest, so over that half of the cycle the mode is ``1 + cundall`` times
+    stiffer, and its growing solution sets the limit: 1.534 at the default 0.7
+    (tests/test_stability.py: a spring at 0.99 and 1.01 of it). The thesis's integrator
+    (``fix rve/relax``, damping implicit) keeps 2.
+    """
+    return 2.0 / math.sqrt(1.0 + cundall)
+
+
+def relax_omega_dt(relax):
+    """:func:`stable_omega_dt` of a scene's ``[relax]`` section (a dict; None: no relaxation, 2)."""
+    if relax and relax.get("method") == "cundall":
+        return stable_omega_dt(float(relax["cundall"]))
+    return 2.0
+
+
+def relax_damping_note(relax):
+    """How a ``[relax]`` section lowers the stable ``omega dt``, for messages ('' if it does not)."""
+    if relax and relax.get("method") == "cundall":
+        return (f" under [relax] method = \"cundall\" (cundall = {float(relax['cundall']):g}: stable only for "
+                f"omega dt < {relax_omega_dt(relax):.4g} = 2 / sqrt(1 + cundall))")
+    return ""
 
 
 def critical_timestep(stiffness, mass):

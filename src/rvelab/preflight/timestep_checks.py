@@ -12,6 +12,7 @@ import math
 import numpy as np
 
 from rvelab.scene_rules import show
+from rvelab.stability import relax_damping_note, relax_omega_dt
 
 #: Hertz contacts are checked at this overlap, relative to the smallest radius (rvelab.stability's example)
 HERTZ_OVERLAP = 0.02
@@ -39,11 +40,18 @@ def check_scene_timestep(scene, plan, fail):
         if crit is None:
             plan.notes.append("time step not checked: no atom mass in the data file")
             return
-    plan.critical_timestep, plan.stiffest = crit, what
+    relax = _relax(scene)
+    crit *= relax_omega_dt(relax) / 2.0
+    plan.critical_timestep, plan.stiffest = crit, what + relax_damping_note(relax)
     if not dt < crit:
         fail(f"[scene] timestep = {show(scene['scene']['timestep'])} is above the largest stable time step "
-             f"{crit:.3g} of {what}: explicit steps would blow up; use a timestep below {crit:.3g} "
+             f"{crit:.3g} of {plan.stiffest}: explicit steps would blow up; use a timestep below {crit:.3g} "
              f"(or softer {key})")
+
+
+def _relax(scene):
+    """The scene's [relax] section, or None (its damping lowers the stable omega dt)."""
+    return scene["relax"] if scene.kind == "granular" and scene.has("relax") else None
 
 
 def contact_critical_timestep(contact, r_min, m_min, r_mean):
@@ -115,7 +123,8 @@ def check_scene_penalties(scene, plan, fail):
 
     D: every frame atom's spring has ``omega^2 = eps_f / m``; P: a linked pair
     ``2 eps_f / m``. Even the heaviest particle is then unstable when
-    ``eps_f >= 4 m_max / (c dt^2)`` (c = 1, 2).
+    ``eps_f >= L^2 m_max / (c dt^2)`` (c = 1, 2; L = 2, or less under Cundall's damping,
+    :func:`rvelab.stability.relax_omega_dt`).
     """
     if not scene.has("constraints"):
         return
@@ -123,6 +132,8 @@ def check_scene_penalties(scene, plan, fail):
     if not m_max > 0:
         return
     dt = plan.timestep
+    relax = _relax(scene)
+    top, damped = relax_omega_dt(relax), relax_damping_note(relax)
     if scene.kind == "atomistic":
         dt2 = dt ** 2 * SPRING_UNITS.get(plan.units, 1.0)
     else:
@@ -130,21 +141,22 @@ def check_scene_penalties(scene, plan, fail):
     for c, factor in (("D", 1.0), ("P", 2.0)):
         pen = scene["constraints"][f"penalty_{c}"]
         if c in plan.constraints and pen:
-            limit = 4 * m_max / (factor * dt2)
+            limit = top ** 2 * m_max / (factor * dt2)
             if not pen[0] < limit:
                 fail(f"[constraints] penalty_{c} = {pen}: eps_f = {pen[0]:g} is too stiff for the time step "
-                     f"{dt:g} even for the heaviest particle (mass {m_max:.4g}): omega*dt >= 2; the largest "
-                     f"stable eps_f is below {limit:.4g} (leave penalty_{c} out to have the fix choose one)")
+                     f"{dt:g}{damped} even for the heaviest particle (mass {m_max:.4g}): omega*dt >= {top:.4g}; "
+                     f"the largest stable eps_f is below {limit:.4g} (leave penalty_{c} out to have the fix "
+                     f"choose one)")
     parts = plan.particle_data
     pen = scene["constraints"]["penalty_S"]
     if "S" in plan.constraints and pen and parts.frame_masses is not None and parts.frame.area is not None:
         # the traction mode of the fix's guard: the largest eigenvalue of sum_q A_q (x) A_q / m_q
         a = parts.frame.area
         lam = float(np.linalg.eigvalsh((a / parts.frame_masses[:, None]).T @ a).max())
-        limit = 4 / (lam * dt2) if lam > 0 else math.inf
+        limit = top ** 2 / (lam * dt2) if lam > 0 else math.inf
         # an atomistic frame's area vectors are recomputed after the free relaxation: refuse with a margin
         sure = 1.1 * limit if scene.kind == "atomistic" else limit
         if not pen[0] < sure:
-            fail(f"[constraints] penalty_S = {pen}: eps_f = {pen[0]:g} is too stiff for the time step {dt:g}: "
-                 f"the traction mode of [build] frame (sum of A_q A_q / m_q) has omega*dt >= 2; the largest "
-                 f"stable eps_f is about {limit:.4g} (leave penalty_S out to have the fix choose one)")
+            fail(f"[constraints] penalty_S = {pen}: eps_f = {pen[0]:g} is too stiff for the time step {dt:g}"
+                 f"{damped}: the traction mode of [build] frame (sum of A_q A_q / m_q) has omega*dt >= {top:.4g}; "
+                 f"the largest stable eps_f is about {limit:.4g} (leave penalty_S out to have the fix choose one)")

@@ -36,6 +36,8 @@ class Result:
             self.groups = {c: {k: h5[c][k][:] for k in h5[c] if k not in ("relaxation", "configuration")}
                            for c in "DPS" if c in h5}
             self.digest = "digest_of" in h5.attrs  # a stored digest (rvelab.thesis.stored), not a run's file
+            # constraints refused at their setup, with the reason (rvelab.driver)
+            self.refused = {c: str(h5.attrs[f"refused_{c}"]) for c in "DPS" if h5.attrs.get(f"refused_{c}")}
             stored = h5.attrs.get("summary")
         summary = self.path.with_suffix(".work") / "summary.json"  # written by the run beside its restarts
         if stored is not None:
@@ -335,6 +337,8 @@ def criteria(thesis, equilibrium):
     i, j = thesis.shear_axes()
     tol = equilibrium.scene["relax"].get("unbalanced_tol", 1e-3)
     for c in thesis.constraints:
+        if c in equilibrium.refused:
+            rows.append(Row(f"{c}: equilibrium run", "", "refused at its setup", None, equilibrium.refused[c]))
         if c not in equilibrium.groups:
             continue
         n = min(len(thesis.groups[c]["F"]), len(equilibrium.groups[c]["F"]))
