@@ -70,3 +70,46 @@ def test_bad_alpha_is_refused(lmp, tmp_path):
     one_sphere(lmp, tmp_path, 1.0)
     with pytest.raises(Exception, match=r"Fix R \(rve/relax\): alpha must be >= 0, got -2"):
         lmp.command("fix_modify R alpha -2")
+
+
+def test_a_relaxation_the_schedule_has_frozen_ends_where_it_can_no_longer_converge(lmp, tmp_path):
+    """The thesis's schedule (4.54) makes c = alpha_g dt/2 huge, and (1 - c)/(1 + c) -> -1 keeps the
+    velocity's magnitude: a sphere on a D spring freezes at E_kin far above tol E_kin,max. The
+    relaxation ends as frozen long before max_steps, and running the schedule on to max_steps
+    shows the criterion was indeed out of reach (E_kin falls by less than the bound it used)."""
+    import math
+
+    from rvelab.relax import QuasiStatic, thesis_alpha
+
+    dt = 0.01
+    lmp.commands_string(f"""
+        units lj
+        atom_style sphere
+        atom_modify map array
+        boundary f f f
+        region box block -50 50 -50 50 -50 50
+        create_box 1 box
+        create_atoms 1 single 0 0 0
+        set atom 1 diameter 1.0 density 2.0
+        pair_style zero 1.0
+        pair_coeff * *
+        timestep {dt}
+    """)
+    Frame(3, [RVEInfo(1.0, (0.0, 0.0, 0.0), (1, 1))], [1]).write(tmp_path / "one.frame")
+    lmp.command(f"fix D all rve/linear frame {tmp_path / 'one.frame'} penalty 4.0 rotate free remap no")
+    p = {"method": "thesis", "criterion": "kinetic", "tol": 1e-8, "alpha_g0": 20.0, "n_r0": 50,
+         "alpha_bar": 1.0, "chunk": 50, "max_steps": 20000}
+    relax = QuasiStatic(p, dt)
+    relax.setup(lmp)
+    lmp.command("run 0 post no")
+    lmp.numpy.extract_atom("x")[0, 0] = 0.5
+    lmp.numpy.extract_atom("v")[0] = [0.0, 3.0, 0.0]
+    r = relax.relax(lmp)
+    assert r.frozen and not r.converged and r.steps < p["max_steps"] / 10
+    assert r.kinetic_energy * math.exp(-relax._decay_left(r.steps)) > p["tol"] * r.kinetic_energy_max
+    for n in range(r.steps, p["max_steps"], p["chunk"]):  # the schedule on to its end
+        lmp.command(f"fix_modify rvelab_relax alpha {thesis_alpha(n, 20.0, 50, 1.0)!r}")
+        lmp.command(f"run {p['chunk']} post no")
+    ke = relax.kinetic_energy(lmp)
+    assert ke > p["tol"] * r.kinetic_energy_max
+    assert ke >= r.kinetic_energy * math.exp(-relax._decay_left(r.steps))  # the bound holds

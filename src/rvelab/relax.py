@@ -20,6 +20,17 @@ A load step with nothing to relax (the kinetic energy stays at round-off
 level: E_kin,max below 1e-14 of the potential energy, or below 1e-24 per
 particle) ends at once.
 
+The implicit damping does not stop a motion once alpha_g dt/2 = c is large:
+the velocity is multiplied by (1 - c)/(1 + c) per step, which tends to -1, so
+it flips sign at nearly constant magnitude (trapezoidal damping is A-stable but
+not L-stable), and every mode's amplitude falls by at most log((c + 1)/(c - 1))
+per step. The kinetic energy left when the schedule gets there stays frozen.
+A load step whose E_kin can no longer fall to tol E_kin,max even by that
+largest decay over all its remaining steps up to max_steps ends then, not
+converged and marked ``frozen`` (measured: spheres-4076 seed 2 under S, whose
+load steps 0-2 froze at E_kin / E_kin,max = 0.03-1 after about 1 000 steps and ran on to
+max_steps = 200 000).
+
 * ``cundall``: Cundall's local non-viscous damping (``fix damping/cundall``)
   with the same coefficient on forces and torques.
 
@@ -44,7 +55,10 @@ The end of a load step (``criterion``):
   a row. It is then recorded as ``unjammed`` and not converged. 0 turns this off.
 """
 
+import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 from rvelab.engine import commands
 
@@ -68,6 +82,7 @@ class RelaxResult:
     kinetic_energy_max: float
     history: list = field(default_factory=list)  # (relaxation step, E_kin) after each chunk
     unjammed: bool = False  # ended as a granular gas (criterion "unbalanced", gas_coordination)
+    frozen: bool = False  # ended where the thesis's damping can no longer meet its criterion
 
 
 class QuasiStatic:
@@ -79,6 +94,7 @@ class QuasiStatic:
 
     def __init__(self, relax, timestep, seed=1, where="relax", frame_tags=None):
         self.p, self.dt, self.seed, self.where = relax, timestep, seed, where
+        self._tail = None  # the schedule's largest decay left per step (_decay_left)
         self.frame_tags = None if frame_tags is None else [int(t) for t in frame_tags]
 
     def setup(self, lmp):
@@ -156,9 +172,27 @@ class QuasiStatic:
                     return RelaxResult(n, False, ke, kmax, history, unjammed=True)
             else:
                 done = ke <= p["tol"] * kmax or kmax <= floor
+                if not done and p["method"] == "thesis" and ke * math.exp(-self._decay_left(n)) > p["tol"] * kmax:
+                    return RelaxResult(n, False, ke, kmax, history, frozen=True)
             if done:
                 return RelaxResult(n, True, ke, kmax, history)
         return RelaxResult(n, False, ke, kmax, history)
+
+    def _decay_left(self, n):
+        """The largest fall of log E_kin the thesis's schedule allows after relaxation step ``n``, up to
+        max_steps: 2 sum log((c + 1)/(c - 1)) over the steps left, c = alpha_g dt / 2 (inf while
+        some step left has c <= 1, where a mode can decay at any rate)."""
+        if self._tail is None:
+            p = self.p
+            # step m (1, 2, ...) runs at the alpha_g set before its chunk (relax: at the chunk's start)
+            start = (np.arange(int(p["max_steps"])) // p["chunk"] * p["chunk"]).astype(float)
+            c = 0.5 * self.dt * np.where(start <= p["n_r0"], p["alpha_g0"],
+                                         p["alpha_g0"] + (start - p["n_r0"]) ** 2 / p["alpha_bar"])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rate = np.where(c > 1.0, 2.0 * np.log((c + 1.0) / (c - 1.0)), np.inf)
+            # tail[k] = the sum over the steps after step k (k = 0 .. max_steps)
+            self._tail = np.concatenate([np.cumsum(rate[::-1])[::-1], [0.0]])
+        return float(self._tail[min(n, len(self._tail) - 1)])
 
 
 def _unbalanced_computes(frame_tags, pair_compute):

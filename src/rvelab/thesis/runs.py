@@ -101,9 +101,11 @@ def status(example, results, quick=False):
         with h5py.File(f, "r") as h5:  # the constraints run one after the other
             done = sum(min(len(h5[c]["F"]), n) if c in h5 else 0 for c in runs)
             stopped = h5.attrs.get("stopped", "")  # an FE² run that cannot go on says why
+            refused = [c for c in runs if h5.attrs.get(f"refused_{c}")]  # rvelab.driver: refused at setup
         total = n * len(runs)
         out.append(f"{f.stem}: {'done' if done >= total else f'{done}/{total} load steps'}"
-                   + (f" (stopped: {stopped})" if stopped else ""))
+                   + (f" (stopped: {stopped})" if stopped else "")
+                   + (f" ({', '.join(refused)} refused at its setup)" if refused else ""))
     return ", ".join(out)
 
 
