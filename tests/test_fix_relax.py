@@ -82,19 +82,8 @@ def test_a_relaxation_the_schedule_has_frozen_ends_where_it_can_no_longer_conver
     from rvelab.relax import QuasiStatic, thesis_alpha
 
     dt = 0.01
-    lmp.commands_string(f"""
-        units lj
-        atom_style sphere
-        atom_modify map array
-        boundary f f f
-        region box block -50 50 -50 50 -50 50
-        create_box 1 box
-        create_atoms 1 single 0 0 0
-        set atom 1 diameter 1.0 density 2.0
-        pair_style zero 1.0
-        pair_coeff * *
-        timestep {dt}
-    """)
+    one_sphere(lmp, tmp_path, 0.0, dt)
+    lmp.command("unfix R")  # QuasiStatic sets up its own
     Frame(3, [RVEInfo(1.0, (0.0, 0.0, 0.0), (1, 1))], [1]).write(tmp_path / "one.frame")
     lmp.command(f"fix D all rve/linear frame {tmp_path / 'one.frame'} penalty 4.0 rotate free remap no")
     p = {"method": "thesis", "criterion": "kinetic", "tol": 1e-8, "alpha_g0": 20.0, "n_r0": 50,
