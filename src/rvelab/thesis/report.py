@@ -72,6 +72,9 @@ def figure(example, results, png):
         ax[1, n].plot(steps, g["relax_steps"], color=COLORS[c], lw=1.0)
         if "unbalanced_force" in g:  # recorded since the equilibrium criterion came
             ax[0, n + 1].semilogy(steps[1:], g["unbalanced_force"][1:], color=COLORS[c], lw=1.0)
+    steps_all = np.concatenate([g["relax_steps"] for g in r.groups.values()])
+    if len(steps_all) and steps_all.max() > 20 * max(np.median(steps_all), 1):  # a few steps to max_steps
+        ax[1, n].set_yscale("log")  # would flatten the others
     ax[0, n].set_title("coordination number (Fig. 55a)", fontsize=8)
     ax[1, n].set_title("relaxation steps per load step (Figs. 37a, 49a)", fontsize=8)
     ax[1, n].set_xlabel("load step")
