@@ -143,7 +143,7 @@ def figure(rows, png):
 
     n = len(rows)
     fig = plt.figure(figsize=(3.2 * max(n, 3), 7.5))
-    gs = fig.add_gridspec(2, max(n, 3))
+    gs = fig.add_gridspec(2, max(n, 3), wspace=0.45)  # room for the phi_m panel's label
     ax_load, ax_phi = fig.add_subplot(gs[0, 0:2]), fig.add_subplot(gs[0, 2:])
     vmax = max(s["gamma"].max() for _, s in rows)
     for c, (name, s) in enumerate(rows):
