@@ -63,6 +63,7 @@ def test_scene_runs_end_to_end_with_schema_and_bounds(tmp_path, name, extra):
                 # every recorded step converged: E_kin / E_kin,max <= tol (or nothing moved)
                 conv = g["converged"][:] == 1.0
                 assert conv[1:].all(), c
+                assert not g["frozen"][:].any(), c  # a converged step never ended frozen
                 ratio = g["kinetic_energy"][:] / np.maximum(g["kinetic_energy_max"][:], 1e-300)
                 assert np.all((ratio <= scene["relax"]["tol"]) | (g["kinetic_energy_max"][:] < 1e-20))
                 assert len(g["relaxation"]) == n

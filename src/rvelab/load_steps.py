@@ -163,7 +163,8 @@ def _granular_step(scene, rve, c, frame, contact_history, notices):
         record = _stress_record(rve)
         fabric, rose = contact_fabric(lmp, plane)
         record.update(kinetic_energy=r.kinetic_energy, kinetic_energy_max=r.kinetic_energy_max,
-                      converged=float(r.converged), potential_energy=rve.get_property("potential_energy"),
+                      converged=float(r.converged), frozen=float(r.frozen),
+                      potential_energy=rve.get_property("potential_energy"),
                       coordination=lmp.extract_compute("rvelab_z", 0, 0), fabric=fabric, rose=rose,
                       relax_steps=r.steps)
         if rve.particles == "ellipse":
