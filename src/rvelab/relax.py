@@ -28,8 +28,8 @@ per step. The kinetic energy left when the schedule gets there stays frozen.
 A load step whose E_kin can no longer fall to tol E_kin,max even by that
 largest decay over all its remaining steps up to max_steps ends then, not
 converged and marked ``frozen`` (measured: spheres-4076 seed 2 under S, whose
-load steps 0-2 froze at E_kin / E_kin,max = 0.03-1 after about 1 000 steps and ran on to
-max_steps = 200 000).
+load steps 0-2 froze within a few hundred steps at E_kin / E_kin,max = 0.03-1
+and ran on to max_steps = 200 000).
 
 * ``cundall``: Cundall's local non-viscous damping (``fix damping/cundall``)
   with the same coefficient on forces and torques.

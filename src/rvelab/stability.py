@@ -2,8 +2,8 @@
 
 Velocity Verlet is stable for a linear mode only if ``omega dt < 2``, and under
 Cundall's local damping only if ``omega dt < 2 / sqrt(1 + cundall)``
-(:func:`stable_omega_dt`). The rve fixes check their own penalty modes (``rve_fix_common.rst``); this module does
-the same for Hertzian contacts, whose stiffness grows with the overlap, and
+(:func:`stable_omega_dt`). The rve fixes check their own penalty modes
+(``rve_fix_common.rst``); this module does the same for Hertzian contacts, whose stiffness grows with the overlap, and
 checks a prescribed F before it is handed to a fix.
 
 When to use what
@@ -96,7 +96,7 @@ def stable_omega_dt(cundall=0.0):
     The damping force ``-cundall |f| sign(v)`` adds ``cundall f`` to the restoring force while a
     particle moves away from rest, so over that half of the cycle the mode is ``1 + cundall`` times
     stiffer, and its growing solution sets the limit: 1.534 at the default 0.7
-    (tests/test_stability.py: a spring at 0.99 and 1.01 of it). The thesis's integrator
+    (tests/test_stability_guard.py: a spring at 0.99 and 1.01 of it). The thesis's integrator
     (``fix rve/relax``, damping implicit) keeps 2.
     """
     return 2.0 / math.sqrt(1.0 + cundall)
