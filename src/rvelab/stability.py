@@ -3,8 +3,9 @@
 Velocity Verlet is stable for a linear mode only if ``omega dt < 2``, and under
 Cundall's local damping only if ``omega dt < 2 / sqrt(1 + cundall)``
 (:func:`stable_omega_dt`). The rve fixes check their own penalty modes
-(``rve_fix_common.rst``); this module does the same for Hertzian contacts, whose stiffness grows with the overlap, and
-checks a prescribed F before it is handed to a fix.
+(``rve_fix_common.rst``); this module does the same for Hertzian contacts,
+whose stiffness grows with the overlap, and checks a prescribed F before it is
+handed to a fix.
 
 When to use what
 ----------------
