@@ -25,7 +25,8 @@ from pathlib import Path
 from rvelab.thesis.rows import Row
 
 DEFAULT_STORE = Path("benchmarks") / "summaries" / "thesis"
-_SKIP = ("relaxation", "configuration", "rve_positions", "checkpoint")  # histories, particle states, restarts
+_SKIP = ("relaxation", "configuration", "rve_positions", "checkpoint",  # histories, particle states, restarts
+         "frame_contacts")  # contacts of every frame particle at every step (their counts are kept)
 
 
 class Store:
