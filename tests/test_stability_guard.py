@@ -174,8 +174,6 @@ def test_a_scene_under_cundall_damping_refuses_a_penalty_stable_only_without_it(
     """granular-2d-quick's D penalty at omega dt = 1.8 (below 2, above 1.534 = 2 / sqrt(1.7)): refused
     before LAMMPS runs under [relax] method = "cundall", naming the damping, the limit and the largest
     stable eps_f; accepted under the thesis's integrator."""
-    import functools
-
     from rvelab.errors import SetupError
     from rvelab.scene import load_scene
     from rvelab.scene_rve import prepare_rve, scene_rve
@@ -193,13 +191,13 @@ def test_a_scene_under_cundall_damping_refuses_a_penalty_stable_only_without_it(
     assert stiffest.omega_dt == pytest.approx(0.5, rel=1e-9)
     eps, eps_c = stiffest.eps * (1.8 / 0.5) ** 2, next(m.eps for m in probe.stability_limits() if m.rotational)
     probe.close()
-    scene_with = functools.partial(scene_with, penalty=f"penalty_D = [{eps!r}, {eps_c!r}]")
+    penalty = f"penalty_D = [{eps!r}, {eps_c!r}]"
 
     with pytest.raises(SetupError) as refusal:
-        scene_rve(scene_with("cundall"), "D", data, frame, tmp_path)
+        scene_rve(scene_with("cundall", penalty), "D", data, frame, tmp_path)
     msg = str(refusal.value)
     assert 'under [relax] method = "cundall" (cundall = 0.7: stable only for omega dt < 1.534' in msg
     m = re.search(r"omega dt = ([0-9.]+) >= 1.534 at dt 0.002; the largest stable eps_f is ([0-9.eE+-]+)", msg)
     assert float(m.group(1)) == pytest.approx(1.8, abs=1e-3)
     assert float(m.group(2)) == pytest.approx(eps * (2 / 1.7 ** 0.5 / 1.8) ** 2, rel=1e-4)
-    scene_rve(scene_with("thesis"), "D", data, frame, tmp_path).close()
+    scene_rve(scene_with("thesis", penalty), "D", data, frame, tmp_path).close()
