@@ -201,3 +201,20 @@ def test_a_scene_under_cundall_damping_refuses_a_penalty_stable_only_without_it(
     assert float(m.group(1)) == pytest.approx(1.8, abs=1e-3)
     assert float(m.group(2)) == pytest.approx(eps * (2 / 1.7 ** 0.5 / 1.8) ** 2, rel=1e-4)
     scene_rve(scene_with("thesis", penalty), "D", data, frame, tmp_path).close()
+
+
+def test_rvelab_check_lowers_the_contacts_critical_step_under_cundall_damping(tmp_path):
+    """The same scene's critical time step under method "cundall" is 1/sqrt(1 + cundall) of the one
+    under the thesis's integrator, and the plan says why."""
+    from rvelab.check import preflight
+    from rvelab.scene import load_scene
+
+    text = open("inputs/scenes/granular-2d-quick.toml").read()
+    plans = {}
+    for method in ("cundall", "thesis"):
+        (tmp_path / f"{method}.toml").write_text(text.replace('method = "cundall"', f'method = "{method}"'))
+        plans[method] = preflight(load_scene(tmp_path / f"{method}.toml"))
+    ratio = plans["cundall"].critical_timestep / plans["thesis"].critical_timestep
+    assert ratio == pytest.approx(1 / 1.7 ** 0.5, rel=1e-12)
+    assert 'under [relax] method = "cundall" (cundall = 0.7' in plans["cundall"].stiffest
+    assert "cundall" not in plans["thesis"].stiffest
