@@ -27,7 +27,12 @@ one core shared with two other jobs.
 Each case is a result file in ``--results`` (default
 benchmarks/results/fe2_band), resumed if it is there; the table is printed and
 written as Markdown (``--summary``), the figure to ``--png`` (load-displacement,
-phi_m and the sheared meshes):
+phi_m and the sheared meshes). Each result file read also leaves a digest
+(its load-step arrays and mesh, without RVE states and checkpoints: some
+hundred kilobytes) in ``--digests`` (default benchmarks/summaries/fe2_band,
+committed), and a case whose result file is gone is reported from its digest,
+so ``--report`` rebuilds the table and figure on a machine that ran none of
+the cases, and a new case can join those run elsewhere:
 
     .venv/bin/python benchmarks/fe2_band_trigger.py
     .venv/bin/python benchmarks/fe2_band_trigger.py --angles 29 27 24 --nx 4 --ny 8 --particles 60
@@ -174,15 +179,21 @@ def figure(rows, png):
 
 
 def main():
+    from rvelab.thesis.stored import write_digest
+
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--angles", type=float, nargs="+", default=[29.0, 27.0, 24.0],
                     help="friction angles (deg) of the trigger's elements; a case without a trigger runs first")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="leave out the case without a trigger (e.g. when another process runs it)")
     ap.add_argument("--particles", type=int, default=60)
     ap.add_argument("--nx", type=int, default=4)
     ap.add_argument("--ny", type=int, default=8)
     ap.add_argument("--load-steps", type=int, default=0, help="the first n of the 40 (same increments)")
     ap.add_argument("--half-width", type=float, default=0.8, help="of the trigger's band (the scene's: 0.4)")
     ap.add_argument("--results", default=str(HERE / "results" / "fe2_band"))
+    ap.add_argument("--digests", default=str(HERE / "summaries" / "fe2_band"),
+                    help="the committed digests of the cases (written from the result files, read without them)")
     ap.add_argument("--png", default=str(HERE.parent / "doc" / "figures" / "fe2-band-trigger.png"))
     ap.add_argument("--summary", default=str(HERE / "summaries" / "fe2-band-trigger.md"))
     ap.add_argument("--report", action="store_true", help="only the table and figure of the result files there")
@@ -190,17 +201,21 @@ def main():
 
     results = Path(args.results)
     rows = []
-    for angle in [None, *args.angles]:
+    for angle in [*([] if args.no_baseline else [None]), *args.angles]:
         path, band = case_scene(results, angle, args)
         out = path.with_suffix(".h5")
         name = "none" if angle is None else f"{angle:g} deg"
         if not args.report:
             wall = run_case(path, out)  # a stop signal checkpoints the case; run again to resume it
             print(f"{name}: {wall:.0f} s this run", flush=True)
+        digest = Path(args.digests) / out.name
         if out.exists():
-            rows.append((name, summarise(out, band, args.half_width)))
+            write_digest(out, digest)
+        if digest.exists():
+            rows.append((name, summarise(digest, band, args.half_width)))
     if not rows:
-        raise SystemExit(f"no result files in {results}: run without --report first")
+        raise SystemExit(f"no result files in {results} and no digests in {args.digests}: "
+                         "run without --report first")
     text = table(rows, args, band)
     print("\n" + text)
     Path(args.summary).write_text(text + "\n")

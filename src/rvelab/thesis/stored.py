@@ -49,17 +49,7 @@ class Store:
     def write_digest(self, result):
         """A digest of ``result`` (a :class:`rvelab.thesis.relations.Result` of a complete run) as
         ``<its stem>.h5`` in the store; returns its path."""
-        import h5py
-
-        self.dir.mkdir(parents=True, exist_ok=True)
-        out = self.dir / result.path.name
-        tmp = out.with_suffix(".h5.new")
-        with h5py.File(result.path, "r") as src, h5py.File(tmp, "w") as dst:
-            _copy(src, dst)
-            dst.attrs["digest_of"] = result.path.name
-            dst.attrs["summary"] = json.dumps(result.summary)
-        tmp.replace(out)
-        return out
+        return write_digest(result.path, self.dir / result.path.name, summary=json.dumps(result.summary))
 
     # -- relations between examples ----------------------------------------------------
     def between(self):
@@ -73,6 +63,24 @@ class Store:
         self.dir.mkdir(parents=True, exist_ok=True)
         data = {k: [asdict(r) for r in rows] for k, rows in rows_by_key.items()}
         (self.dir / "between.json").write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+
+
+def write_digest(path, out, **attrs):
+    """A copy of the result file ``path`` as ``out`` without its raw data (:data:`_SKIP`), with
+    ``attrs`` and ``digest_of`` (the file's name) added to its attributes; written whole or not at
+    all. Returns ``out``."""
+    import h5py
+
+    path, out = Path(path), Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".h5.new")
+    with h5py.File(path, "r") as src, h5py.File(tmp, "w") as dst:
+        _copy(src, dst)
+        dst.attrs["digest_of"] = path.name
+        for k, v in attrs.items():
+            dst.attrs[k] = v
+    tmp.replace(out)
+    return out
 
 
 def _copy(src, dst):
