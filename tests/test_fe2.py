@@ -66,6 +66,28 @@ def test_affine_field_gives_its_F_and_uniform_stress_only_boundary_forces(elemen
     assert np.isclose(f[top].sum(), P[0, 0, 1] * 1.5)  # traction P N on the top, N = e_y, times its length
 
 
+@pytest.mark.parametrize("element, stressless, zero_modes", [("P1", [], 3), ("P2", [], 3), ("P2", [0], 6)])
+def test_a_stressless_sampling_point_leaves_zero_energy_modes_in_its_p2_element(element, stressless, zero_modes):
+    """The thesis's rules sample a triangle's strain just often enough: P2's three points x three strain
+    components against 12 dofs less 3 rigid modes. A point whose RVE carries no stress (doc/fe2.md,
+    6.3.1-square-1e4's load step 11) leaves three more modes without energy in its element."""
+    from skfem import MeshTri
+
+    from rvelab.fe2.mesh import MacroMesh
+
+    mesh = MacroMesh(MeshTri(np.array([[0.0, 1.0, 0.2], [0.0, 0.1, 0.9]]), np.array([[0], [1], [2]])), element)
+    B = np.stack([mesh.deformation_gradients(e)[:, :2, :2] - np.eye(2) for e in np.eye(mesh.ndofs)], axis=-1)
+    B = 0.5 * (B + np.swapaxes(B, 1, 2))  # small strain per dof (npoints, 2, 2, ndofs)
+    lam, mu = 2.0, 1.0
+    K = np.zeros((mesh.ndofs, mesh.ndofs))
+    for q in set(range(mesh.npoints)) - set(stressless):
+        e = B[q].reshape(4, -1)
+        sigma = (2 * mu * B[q] + lam * np.einsum("iia->a", B[q])[None, None, :] * np.eye(2)[:, :, None]).reshape(4, -1)
+        K += mesh.weights[q] * e.T @ sigma
+    w = np.linalg.eigvalsh(K)
+    assert int((w < 1e-10 * w.max()).sum()) == zero_modes
+
+
 def test_hrz_masses_are_positive_sum_to_the_mass_and_follow_the_consistent_diagonal():
     for element in ("P1", "P2"):
         mesh = small_mesh(element)
