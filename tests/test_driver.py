@@ -20,6 +20,7 @@ def check_schema(h5, scene, extra=()):
     assert h5.attrs["scene"] == scene.text
     assert h5.attrs["units"] == scene["scene"]["units"]
     assert h5.attrs["rvelab_version"] and h5.attrs["lammps_version"].startswith("2025.7.22")
+    assert h5.attrs["numpy_version"] == np.__version__ and h5.attrs["platform"]
     assert json.loads(h5.attrs["constraints"]) == scene["constraints"]["run"]
     n = None
     for c in scene["constraints"]["run"]:

@@ -64,9 +64,29 @@ def result_attributes(scene, **extra):
     attrs = {"scene_name": scene.name, "scene": scene.text, "scene_sha256": scene_hash(scene.text),
              "kind": scene.kind, "enforce_default": DEFAULT_ENFORCE,
              "rvelab_version": rvelab.__version__, "lammps_version": md.version("lammps"),
-             "h5py_version": h5py.__version__}
+             "h5py_version": h5py.__version__, **_numeric_versions()}
     attrs.update(extra)
     return attrs
+
+
+def _numeric_versions():
+    """The versions of the numerical libraries a run's numbers may depend on, where installed, and
+    the processor: a frictional packing amplifies a round-off difference, so runs of one scene
+    agree bit for bit only under the same ones."""
+    import platform
+
+    cpu = platform.processor()
+    try:  # Linux names the model only here
+        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    versions = {"platform": f"{platform.machine()} {cpu}".strip()}
+    for dist in ("numpy", "scipy", "scikit-fem"):
+        try:
+            versions[f"{dist.replace('-', '_')}_version"] = md.version(dist)
+        except md.PackageNotFoundError:
+            pass
+    return versions
 
 
 _signalled = []  # signals received since the run began and not yet honoured
