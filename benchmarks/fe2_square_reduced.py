@@ -6,7 +6,7 @@ the same scene with the RVE setup scaled to ``--particles`` discs and the
 mesh to ``--nx`` x ``--ny`` squares halved into P2 triangles (three sampling
 points each, as in the thesis), the full path (d = -4.0 in 20 load steps at
 the scene's rate cap), so that what stops the full run can be seen, and a
-remedy measured, within a session. ``--set SECTION.KEY=VALUE`` changes the
+remedy measured, within an hour or two. ``--set SECTION.KEY=VALUE`` changes the
 scene (a remedy to try); the case's name then carries the changes.
 
 Per load step: the top displacement, the load, macro iterations, micro steps,
