@@ -12,7 +12,7 @@ scene (a remedy to try); the case's name then carries the changes.
 Per load step: the top displacement, the load, macro iterations, micro steps,
 |r|/|f_int| at the step's end, whether it converged, the RVEs that carry no
 stress (their count at each of the three sampling points of their element)
-and the wall time; a step still running shows the iteration and residual of
+and the wall time; a step in progress shows the iteration and residual of
 its last in-step checkpoint. The table is printed and written as Markdown
 (``--summary``); the result file (``--results``) resumes, and a digest of it
 (its load-step arrays, without RVE states and checkpoints) to ``--digests``
@@ -77,7 +77,7 @@ def table(path, name):
                      f"| {data['kinetic_ratio'][k]:.2g} | {'yes' if data['converged'][k] else 'no'} "
                      f"| {free[k].sum()} ({' / '.join(str(c) for c in free[k])}) | {data['wall_time'][k]:.0f} |")
     if running is not None:
-        lines.append(f"| {int(running['step'])} (running) | | | {int(running['iteration'])} "
+        lines.append(f"| {int(running['step'])} (in progress) | | | {int(running['iteration'])} "
                      f"| {int(running['micro'])} | {float(running['ratio']):.2g} | | | {float(running['wall']):.0f} |")
     return "\n".join(lines)
 
