@@ -7,7 +7,11 @@ mesh to ``--nx`` x ``--ny`` squares halved into P2 triangles (three sampling
 points each, as in the thesis), the full path (d = -4.0 in 20 load steps at
 the scene's rate cap), so that what stops the full run can be seen, and a
 remedy measured, within an hour or two. ``--set SECTION.KEY=VALUE`` changes the
-scene (a remedy to try); the case's name then carries the changes.
+scene (a remedy to try); the case's name then carries the changes. With
+``--branch`` such a case does not start anew: it continues the case without
+changes from that result file's last checkpoint (inside a load step where it
+stopped there), its scene replaced by the changed one (the old one kept in the
+file's ``scene_history``), so a remedy is measured on the step that stalls.
 
 Per load step: the top displacement, the load, macro iterations, micro steps,
 |r|/|f_int| at the step's end, whether it converged, the RVEs that carry no
@@ -82,6 +86,22 @@ def table(path, name):
     return "\n".join(lines)
 
 
+def branch(base, out, text):
+    """``out``: a copy of the result file ``base`` (and its work folder) whose scene is ``text``."""
+    import shutil
+
+    from rvelab.resume_check import scene_hash
+
+    if not base.exists():
+        raise SystemExit(f"--branch: no result file {base} of the case without changes to continue")
+    shutil.copy2(base, out)
+    shutil.copytree(base.with_suffix(".work"), out.with_suffix(".work"))
+    with h5py.File(out, "r+") as h5:
+        history = json.loads(h5.attrs.get("scene_history", "[]"))
+        history.append({"scene": h5.attrs["scene"], "scene_sha256": h5.attrs["scene_sha256"], "branched_from": base.name})
+        h5.attrs.update({"scene": text, "scene_sha256": scene_hash(text), "scene_history": json.dumps(history)})
+
+
 def main():
     from rvelab.thesis.stored import write_digest
 
@@ -91,6 +111,8 @@ def main():
     ap.add_argument("--ny", type=int, default=3)
     ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                     help="a change of the scene (a remedy to measure)")
+    ap.add_argument("--branch", action="store_true",
+                    help="continue the case without changes from its last checkpoint under the --set changes")
     ap.add_argument("--results", default=str(HERE / "results" / "fe2_square_reduced"))
     ap.add_argument("--summary", default=str(HERE / "summaries" / "fe2-square-reduced.md"))
     ap.add_argument("--digests", default=str(HERE / "summaries" / "fe2_square_reduced"))
@@ -99,6 +121,9 @@ def main():
 
     path, name = case_scene(args.results, args)
     out = path.with_suffix(".h5")
+    if args.branch and not out.exists():
+        branch(case_scene(args.results, argparse.Namespace(**{**vars(args), "set": []}))[0].with_suffix(".h5"),
+               out, path.read_text())
     if not args.report:
         from rvelab.fe2.solver import run_fe2
         from rvelab.scene import load_scene
