@@ -56,8 +56,9 @@ def case_scene(directory, args):
 
 def stressless(P, per_element):
     """Per load step, the RVEs without stress counted at each sampling point of their element."""
-    scale = np.median(np.abs(P).max(axis=(2, 3)), axis=1)  # (load steps,)
-    free = np.abs(P).max(axis=(2, 3)) <= 1e-6 * scale[:, None]
+    from rvelab.thesis.fe2_relations import stressless_rves
+
+    free = stressless_rves(P)  # the thesis report's criterion
     return np.stack([free[:, q::per_element].sum(axis=1) for q in range(per_element)], axis=1)
 
 

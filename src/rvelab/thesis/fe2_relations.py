@@ -183,14 +183,19 @@ def fe2_unjammed(results):
     rows = []
     for r in results:
         P = r.data["P"]
-        scale = np.abs(P).max(axis=(1, 2, 3), keepdims=True)
-        stressless = np.abs(P).max(axis=(2, 3)) <= 1e-6 * scale[:, :, 0, 0]  # (load steps, RVEs)
+        stressless = stressless_rves(P)
         free = stressless.sum(axis=1)
         k = int(np.argmax(free))
         rows.append(Row("RVEs without stress (come apart) at a load step's end", "not reported",
                         f"at most {int(free[k])} of {P.shape[1]} (load step {k}); {int((free > 0).sum())} load "
                         f"steps with any" + _within_elements(stressless, r.mesh), None))
     return rows
+
+
+def stressless_rves(P):
+    """(load steps, RVEs): whether each RVE's P (load steps, RVEs, 3, 3) is below 1e-6 of the step's largest."""
+    P = np.abs(np.asarray(P))
+    return P.max(axis=(2, 3)) <= 1e-6 * P.max(axis=(1, 2, 3))[:, None]
 
 
 def _within_elements(stressless, mesh):
