@@ -105,3 +105,29 @@ def test_the_api_reference_is_current():
     tool = Path(__file__).resolve().parents[1] / "tools" / "api_doc.py"
     run = subprocess.run([sys.executable, str(tool), "--check"], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-2000:]
+
+
+def reachable(graph, start):
+    """Every module ``start`` imports, directly or through others."""
+    seen, todo = set(), [start]
+    while todo:
+        for w in graph[todo.pop()]:
+            if w not in seen:
+                seen.add(w)
+                todo.append(w)
+    return seen
+
+
+def test_fe2_layers_point_one_way():
+    """The FE² loop never draws, and what it is made of never sees the run: the strategies get the
+    macro state and the farm (no ``self.run``), the record and the export need no solver."""
+    graph, _ = import_graph()
+    for m in ("rvelab.fe2.solver", "rvelab.fe2.macro_update", "rvelab.fe2.step_record", "rvelab.fe2.farm"):
+        assert "rvelab.fe2.plot" not in reachable(graph, m), m
+    for m in ("rvelab.fe2.macro_update", "rvelab.fe2.macro_state", "rvelab.fe2.step_record", "rvelab.fe2.export",
+              "rvelab.fe2.path_floor", "rvelab.fe2.floor"):
+        assert "rvelab.fe2.solver" not in reachable(graph, m), m
+    tree = ast.parse((PACKAGE / "fe2" / "macro_update.py").read_text())
+    run_refs = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "run"
+                and isinstance(n.value, ast.Name) and n.value.id == "self"]
+    assert run_refs == [], f"macro_update.py reaches into the run at lines {run_refs}"

@@ -344,10 +344,18 @@ def test_a_strain_rate_cap_gives_the_rves_the_steps_to_follow_each_change_of_F(t
     with h5py.File(out) as h5:
         g = h5["fe2"]
         F, micro, its = g["F"][()], g["micro_steps"][()], g["macro_iterations"][()]
-        assert np.all(g["converged"][()] == 1)
+        path, ratio, per_rve = g["path_floor"][()], g["path_floor_ratio"][()], g["rve_path_floor"][()]
+        assert np.all(g["converged"][()] == 1) and h5.attrs["path_floor_cap"] == rate
+        assert h5.attrs["path_floor_cap_source"] == "[coupling] strain_rate"
+    assert path[0] == 0 and np.isnan(ratio[0])  # load step 0 does not move F
     for k in (1, 2):
         change = np.abs(F[k, :, :2, :2] - F[k - 1, :, :2, :2]).max()
         assert micro[k] >= F.shape[1] * change / rate
+        # the path floor: every RVE's own largest change over the step, at the cap
+        own = np.abs(F[k] - F[k - 1]).reshape(F.shape[1], -1).max(axis=1) / rate
+        np.testing.assert_allclose(per_rve[k], own, rtol=1e-12)
+        assert path[k] == pytest.approx(own.sum(), rel=1e-12) and ratio[k] == pytest.approx(micro[k] / own.sum())
+        assert micro[k] >= path[k]  # the iterations' changes add up to at least the step's, for every RVE
         assert micro[k] > F.shape[1] * its[k] * micro_steps(scene)  # more than the iterations' 100 steps each
 
 

@@ -19,8 +19,8 @@ import numpy as np
 
 from rvelab.errors import SetupError
 from rvelab.extras import require
-from rvelab.fe2.plot import rotation_angle
-from rvelab.fe2.solver import GROUP
+from rvelab.fe2.measures import rotation_angle
+from rvelab.fe2.step_record import GROUP
 
 
 def shear_strain(F):

@@ -18,7 +18,6 @@ island, so convergence is judged per RVE: E_kin / E_kin,max <= tol, the
 maximum taken over the current relaxation.
 """
 
-import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,6 +45,15 @@ class MicroSettings:
     penalty: tuple = ()
     skin: float = 0.1  # neighbour skin (length)
     weak_contact: list = ()  # pair lines of the RVEs of class 1 (a weakened band, [micro] weak_friction_angle)
+
+
+@dataclass
+class FarmReport:
+    """What a load step's record reads off the farm (:meth:`RVEFarm.step_report`), on all ranks."""
+
+    outputs: RVEOutputs  # every RVE's outputs (leading axis K)
+    outside: np.ndarray  # (K,) particles outside each RVE's frame box
+    positions: np.ndarray = None  # (len(snapshots), N, 2) of the stored RVEs, None if none
 
 
 def instance_groups(count, per_instance, sizes=None, classes=None):
@@ -337,7 +345,17 @@ class RVEFarm:
                 return steps_total, True
         return steps_total, False
 
+    def step_report(self, snapshots):
+        """The :class:`FarmReport` of the current state, with the positions of the RVEs ``snapshots``."""
+        positions = self.positions(snapshots) if len(snapshots) else None
+        return FarmReport(outputs=self.outputs(), outside=self.outside(), positions=positions)
+
     # -- checkpoints ----------------------------------------------------------------
+    def checkpoint_blobs(self):
+        """(this rank's restart files {instance: bytes}, all instances' on rank 0 or None elsewhere)."""
+        mine = self.own_restart_blobs()
+        return mine, self.restart_blobs(mine)
+
     def own_restart_blobs(self):
         """Restart files of this rank's instances as bytes: {instance: bytes}.
 

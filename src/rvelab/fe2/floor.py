@@ -36,3 +36,26 @@ def floor_steps(rve, micro, work, comm, per_instance, count, start_blobs, F_end,
         return np.asarray(farm.relax_steps)
     finally:
         farm.close()
+
+
+class RelaxationFloor:
+    """The relaxation floor of every load step of a run (``[coupling] measure_floor``).
+
+    Holds this rank's instances at the start of the current load step; :meth:`measure` relaxes them
+    alone under the step's final F and then takes the step's end as the next one's start.
+    """
+
+    def __init__(self, rve, micro, work, comm, per_instance, count, classes, start_blobs=None):
+        self.rve, self.micro, self.work, self.comm = rve, micro, work, comm
+        self.per_instance, self.count, self.classes = per_instance, count, classes
+        self.start_blobs = start_blobs  # {instance: restart bytes} of this rank, at the start of the step
+
+    def measure(self, k, F_end, group_sizes, end_blobs):
+        """Steps (count,) of load step ``k`` (zeros for step 0); ``end_blobs``: this rank's instances at its end."""
+        if k == 0:
+            steps = np.zeros(self.count, dtype=int)
+        else:
+            steps = floor_steps(self.rve, self.micro, self.work, self.comm, self.per_instance, self.count,
+                                self.start_blobs, F_end, group_sizes, self.classes)
+        self.start_blobs = end_blobs
+        return steps

@@ -14,7 +14,14 @@ mesh moves:
 * :class:`QuasiNewtonUpdate` (``quasi-newton``): an elastic predictor, then the
   preconditioned residual with Anderson mixing (:mod:`rvelab.fe2.quasi_newton`);
   the mesh moves after the checks, and not once the step has converged.
+
+A strategy is given what it works with when it is made (the problem, the
+relaxation or the preconditioner, the settings) and, at every call, the
+explicit :class:`rvelab.fe2.macro_state.MacroState` and the RVE farm; it sees
+nothing else of the run.
 """
+
+import warnings
 
 import numpy as np
 
@@ -22,88 +29,119 @@ from rvelab.errors import RVEError
 
 
 class DynamicRelaxationUpdate:
-    def __init__(self, run):
-        self.run = run
-        self.micro_check = run.scheme == "staggered"  # nested: every RVE is relaxed each iteration
+    """``nested`` and ``staggered``: the thesis's dynamic relaxation of the mesh.
 
-    def start(self, k, fext):
-        r = self.run
-        p, s = r.problem, r.state
+    Parameters
+    ----------
+    problem : the macro problem (:mod:`rvelab.fe2.problems`)
+    dr : :class:`rvelab.fe2.dynamic_relaxation.DynamicRelaxation`
+    stable : :class:`rvelab.fe2.dynamic_relaxation.StableStep`, told the secant seen by every load step
+    macro : the scene's ``[macro]`` section (min_iterations, tol, dt_max)
+    nested : relax every RVE at every iteration (else advance it by ``micro_steps``)
+    micro_steps : micro steps per iteration of the staggered scheme
+    name : the scene's name, for messages
+    """
+
+    def __init__(self, problem, dr, stable, macro, nested, micro_steps, name):
+        self.problem, self.dr, self.stable, self.macro = problem, dr, stable, macro
+        self.nested, self.micro_steps, self.name = bool(nested), int(micro_steps), name
+        self.micro_check = not self.nested  # nested: every RVE is relaxed each iteration
+
+    def start(self, k, state, fext):
+        """Load step ``k``: the problem's guess, the prescribed values, the mesh at rest."""
+        p, s = self.problem, state.dr
         s.d = p.guess(k, s.d).copy()
         s.d[p.prescribed] = p.values(k)
         s.v[p.prescribed] = 0.0
         s.kinetic_max, s.d_prev, s.r_prev = 0.0, None, None
 
-    def advance(self, F):
-        farm = self.run.farm
+    def advance(self, F, farm):
+        """Hand ``F`` to the RVEs of ``farm`` and advance them; returns the micro steps done."""
         farm.set_F(F)
-        if self.run.scheme == "nested":
+        if self.nested:
             steps, _ = farm.relax()  # an RVE at max_steps still returns its stress
             return steps
-        return farm.advance(self.run.micro_steps)
+        return farm.advance(self.micro_steps)
 
-    def measure(self, k, it, residual, residual_ratio):
+    def measure(self, k, it, state, residual, residual_ratio):
         """(settled, ratio): the macro kinetic energy after the update the residual drives."""
-        r, s, m = self.run, self.run.state, self.run.macro
-        ek = r.dr.update(s, residual)
+        s, m = state.dr, self.macro
+        ek = self.dr.update(s, residual)
         s.kinetic_max = max(s.kinetic_max, ek)
         ratio = ek / s.kinetic_max if s.kinetic_max > 0 else 0.0
         if not np.isfinite(ek) or (s.kinetic_max > 0 and ek > 1e12 * s.kinetic_max):
-            raise RVEError(f"scene {r.scene.name}: the macro relaxation diverged at load step {k} "
+            raise RVEError(f"scene {self.name}: the macro relaxation diverged at load step {k} "
                            f"(E_kin = {ek:.3g}); lower [macro] dt_max ({m['dt_max']}) or raise density")
         return it >= m["min_iterations"] and ratio <= m["tol"], ratio
 
-    def move(self, residual):
-        pass  # measure() moved the mesh
+    def move(self, state, residual):
+        """Nothing: :meth:`measure` moved the mesh."""
 
-    def finish(self, F_start, P_start):
+    def finish(self, state):
+        """The secant of the converged step bounds the next steps' macro time step."""
         # the tangent seen between relaxed states bounds the next steps (within a load
         # step the RVEs' stresses carry their own dynamics, no tangent)
-        r = self.run
-        r.stable.observe(r.P_last - P_start, r.F_last - F_start)
+        self.stable.observe(state.P_last - state.P_start, state.F_last - state.F_start)
 
-    def describe(self, ratio, residual):
-        s = self.run.state
+    def describe(self, state, ratio, residual):
+        """One line on the iteration, for tracing."""
+        s = state.dr
         return (f"E_kin/E_max {ratio:.3e}  alpha {s.alpha:.3g}  dt {s.dt:.3g}  "
-                f"|r| {np.max(np.abs(residual[self.run.free]), initial=0.0):.3g}")
+                f"|r| {np.max(np.abs(residual[self.dr.free]), initial=0.0):.3g}")
 
 
 class QuasiNewtonUpdate:
+    """``quasi-newton``: an elastic predictor, then the preconditioned residual with Anderson mixing.
+
+    Parameters
+    ----------
+    problem : the macro problem (:mod:`rvelab.fe2.problems`)
+    mesh : :class:`rvelab.fe2.mesh.MacroMesh` (f_int of the converged state, for the predictor)
+    qn : :class:`rvelab.fe2.quasi_newton.QuasiNewton`
+    micro_steps : the fewest micro steps per iteration
+    strain_rate : the largest change of an RVE's F per micro step (0: micro_steps alone)
+    ramp_steps : the RVEs' F moves to its new value in runs of this many steps
+    """
+
     micro_check = True
 
-    def __init__(self, run):
-        self.run = run
+    def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps):
+        self.problem, self.mesh, self.qn = problem, mesh, qn
+        self.micro_steps, self.strain_rate, self.ramp_steps = int(micro_steps), float(strain_rate), int(ramp_steps)
 
-    def start(self, k, fext):
-        r = self.run
-        p, s = r.problem, r.state
-        s.d = r.qn.predict(s.d.copy(), p.values(k), fext - r.mesh.internal_force(r.P_last),
-                           p.values(k) - p.values(k - 1))
-        r.qn.start()
+    def start(self, k, state, fext):
+        """Load step ``k``: the elastic predictor from the converged state; the secants forgotten."""
+        p, s = self.problem, state.dr
+        s.d = self.qn.predict(s.d.copy(), p.values(k), fext - self.mesh.internal_force(state.P_last),
+                              p.values(k) - p.values(k - 1))
+        self.qn.start()
 
-    def advance(self, F):
-        r = self.run
-        c = r.scene["coupling"]
-        steps = r.micro_steps
-        if c["strain_rate"] > 0:  # no RVE's F moves faster than this per micro step
-            change = np.abs(np.asarray(F)[:, :2, :2] - r.farm.F[:, :2, :2]).max()
-            steps = max(steps, int(np.ceil(change / c["strain_rate"] / c["ramp_steps"])) * c["ramp_steps"])
-        return r.farm.ramp_to(F, steps, c["ramp_steps"])
+    def advance(self, F, farm):
+        """Ramp the RVEs of ``farm`` to ``F`` over at least ``micro_steps`` steps, no faster than the cap."""
+        steps = self.micro_steps
+        if self.strain_rate > 0:  # no RVE's F moves faster than this per micro step
+            change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).max()
+            steps = max(steps, int(np.ceil(change / self.strain_rate / self.ramp_steps)) * self.ramp_steps)
+        return farm.ramp_to(F, steps, self.ramp_steps)
 
-    def measure(self, k, it, residual, residual_ratio):
+    def measure(self, k, it, state, residual, residual_ratio):
+        """(True, the residual ratio): the residual alone decides."""
         return True, residual_ratio  # the residual alone decides
 
-    def move(self, residual):
-        s = self.run.state
-        s.d = self.run.qn.update(s.d, residual)
+    def move(self, state, residual):
+        """The next displacements: the preconditioned residual, Anderson-mixed."""
+        state.dr.d = self.qn.update(state.dr.d, residual)
 
-    def finish(self, F_start, P_start):
-        pass
+    def finish(self, state):
+        """Nothing to carry to the next load step."""
 
-    def describe(self, ratio, residual):
+    def describe(self, state, ratio, residual):
+        """One line on the iteration, for tracing."""
         return f"|r|/|f_int| {ratio:.3e}"
 
 
 def macro_update(run):
-    """The strategy of ``run``'s coupling scheme."""
-    return QuasiNewtonUpdate(run) if run.scheme == "quasi-newton" else DynamicRelaxationUpdate(run)
+    """Deprecated: the strategy of ``run``'s coupling scheme is ``run.update`` (built by the run)."""
+    warnings.warn("rvelab.fe2.macro_update.macro_update(run) is deprecated: the run builds its strategy, "
+                  "use run.update", DeprecationWarning, stacklevel=2)
+    return run.update

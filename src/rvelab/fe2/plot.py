@@ -16,24 +16,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-
-def rotation_angle(F):
-    """Angle (rad) of the rotation R of F = R U, in the 1-2 plane, for F (..., 3, 3)."""
-    F = np.asarray(F)
-    return np.arctan2(F[..., 1, 0] - F[..., 0, 1], F[..., 0, 0] + F[..., 1, 1])
-
-
-def contacts(x, r):
-    """Pairs (i, j) in contact and their overlaps, for positions (N, 2) and radii (N,)."""
-    from scipy.spatial import cKDTree
-
-    pairs = np.array(sorted(cKDTree(x).query_pairs(2 * r.max())), dtype=int).reshape(-1, 2)
-    if not len(pairs):
-        return pairs, np.zeros(0)
-    dist = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
-    overlap = r[pairs[:, 0]] + r[pairs[:, 1]] - dist
-    keep = overlap > 0
-    return pairs[keep], overlap[keep]
+from rvelab.fe2.measures import contacts, rotation_angle
 
 
 def plot_fe2(result, png=None):
@@ -82,6 +65,10 @@ def plot_fe2(result, png=None):
     if "floor_steps" in data:  # [coupling] measure_floor: the RVEs' own relaxation steps
         ax.step(steps, np.where(data["floor_steps"] > 0, data["floor_steps"], np.nan), where="mid", color="k",
                 lw=1.2, label="floor (RVEs alone)")
+    if "path_floor" in data:  # every RVE strained once along its own path at the allowed rate
+        ax.step(steps, np.where(data["path_floor"] > 0, data["path_floor"], np.nan), where="mid", color="C3",
+                lw=1.2, ls="--", label="path floor")
+    if "floor_steps" in data or "path_floor" in data:
         ax.legend(loc="lower right", fontsize=8)
     ax.set_yscale("log")
     ax.set_xlabel("load step")
@@ -93,6 +80,8 @@ def plot_fe2(result, png=None):
     title = f"total {int(data['micro_steps'].sum())} micro steps, {data['wall_time'].sum():.0f} s"
     if "floor_steps" in data and data["floor_steps"].sum() > 0:
         title += f"\n{data['micro_steps'][1:].sum() / data['floor_steps'][1:].sum():.2f} x the floor"
+    if "path_floor" in data and np.nansum(data["path_floor"][1:]) > 0:
+        title += f"\n{data['micro_steps'][1:].sum() / np.nansum(data['path_floor'][1:]):.2f} x the path floor"
     ax.set_title(title, fontsize=10)
 
     if biaxial:

@@ -36,17 +36,18 @@ from rvelab.extras import require
 from rvelab.fe2 import checkpoint as checkpoints
 from rvelab.fe2 import microstructure
 from rvelab.fe2.comm import self_communicator, world
-from rvelab.fe2.dynamic_relaxation import DRState, DynamicRelaxation, StableStep
+from rvelab.fe2.dynamic_relaxation import DynamicRelaxation, StableStep
 from rvelab.fe2.farm import MicroSettings, RVEFarm, legacy_groups
-from rvelab.fe2.floor import floor_steps
+from rvelab.fe2.floor import RelaxationFloor
+from rvelab.fe2.macro_state import MacroState
+from rvelab.fe2.macro_update import DynamicRelaxationUpdate, QuasiNewtonUpdate
+from rvelab.fe2.path_floor import path_cap, rve_path_floor
 from rvelab.fe2.problems import make_problem
-from rvelab.fe2.scene import micro_steps
-from rvelab.fe2.macro_update import macro_update
 from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
+from rvelab.fe2.scene import micro_steps
+from rvelab.fe2.step_record import GROUP, StepWork, step_line, step_record
 from rvelab.lifecycle import (Interrupted, deferred_interrupts, interrupt_pending, record_resumed_scene,
                               result_attributes, run_lifecycle)
-
-GROUP = "fe2"
 
 
 def micro_settings(scene, mean_radius):
@@ -61,6 +62,12 @@ def micro_settings(scene, mean_radius):
                          chunk=int(m["chunk"]), max_steps=int(m["max_steps"]),
                          contact=contact_commands(scene["contact"], scene.path, mean_radius),
                          penalty=tuple(m["penalty"]), skin=float(m["skin"]), weak_contact=weak)
+
+
+def reference_path_cap(scene, ref):
+    """The path floor's cap of the run (:func:`rvelab.fe2.path_floor.path_cap`) from the reference RVE."""
+    return path_cap(float(scene["coupling"]["strain_rate"]), float(scene["scene"]["timestep"]),
+                    2.0 * float(np.mean(ref.rve.radii)), float(ref.rve.density), microstructure.mean_pressure(ref.P0))
 
 
 def weak_band_classes(mesh, band):
@@ -127,31 +134,32 @@ def abort_others(comm, err):
 
 
 class FE2Run:
+    """One FE² run: the macro problem, the RVE farm and the result file, stepped through the load steps.
+
+    The macro iteration's state is a :class:`rvelab.fe2.macro_state.MacroState`, which the scheme's
+    strategy (:mod:`rvelab.fe2.macro_update`) changes together with the farm; each load step's row
+    is built by :mod:`rvelab.fe2.step_record`.
+    """
+
     def __init__(self, scene, out, work, comm, resume, say, paths=None):
         self.scene, self.out, self.work, self.comm, self.say = scene, out, work, comm, say
         m, c = scene["macro"], scene["coupling"]
         self.macro, self.scheme = m, c["scheme"]
-        self.micro_steps = micro_steps(scene)
         self.problem = make_problem(m)
         mesh = self.mesh = self.problem.mesh
-        self.mass = mesh.lumped_mass(m["density"])
+        mass = mesh.lumped_mass(m["density"])
         self.free = np.setdiff1d(np.arange(mesh.ndofs), self.problem.prescribed)
-        self.stable = StableStep(mesh, self.mass, self.free)
-        self.dr = DynamicRelaxation(self.mass, self.free, m["alpha0"], m["dt_max"], m["damping"], self.stable)
+        self.stable = StableStep(mesh, mass, self.free)
+        self.dr = DynamicRelaxation(mass, self.free, m["alpha0"], m["dt_max"], m["damping"], self.stable)
         self.res = None
         self.farm = None
-        self.qn = None
         self.trace = 0  # print the relaxation every so many macro iterations (0: quiet)
         self.stopped_together = False  # every rank stopped at one safe point (a signal, checkpointed)
-        self.update = macro_update(self)
 
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
         self.stable.modulus = ref.modulus
-        if self.scheme == "quasi-newton":
-            lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(scene))
-            self.qn = QuasiNewton(elastic_stiffness(mesh, lam, mu), self.free, self.problem.prescribed,
-                                  c["anderson_depth"])
+        self.update = self._strategy(ref)
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
@@ -164,10 +172,12 @@ class FE2Run:
         if checkpoint is not None:  # the F the instances' restart files hold, where the next ramp starts
             self.farm.set_F(self.in_step.farm_F if self.in_step else checkpoint["F"])
         self.checkpoint_every = int(scene["output"]["checkpoint_iterations"])
-        self.ref_rve, self.per_instance = ref.rve, per
-        self.measure_floor = bool(c["measure_floor"])
-        # this rank's instances at the start of the current load step (the floor's starting states)
-        self.step_start_blobs = None if checkpoint is None else {g: checkpoint["blobs"][g] for g in self.farm.mine}
+        self.radii = np.asarray(ref.rve.radii)
+        self.cap = reference_path_cap(scene, ref)
+        self.floor = None
+        if c["measure_floor"]:  # from this rank's instances at the start of the current load step
+            start = None if checkpoint is None else {g: checkpoint["blobs"][g] for g in self.farm.mine}
+            self.floor = RelaxationFloor(ref.rve, self.micro, work, comm, per, mesh.npoints, self.classes, start)
         self.snapshots = self._snapshot_points(scene["output"]["rve_snapshots"])
         if comm.rank == 0:
             from rvelab.results import ResultFile
@@ -184,16 +194,31 @@ class FE2Run:
                 with self.res.step():
                     self._write_static(ref)
         if checkpoint is None:
-            self.state = self.dr.initial_state(mesh.ndofs)
+            self.state = MacroState(self.dr.initial_state(mesh.ndofs))
             self.first = 0
         else:
-            self.state = checkpoint["state"]
+            self.state = MacroState(checkpoint["state"], F_last=checkpoint["F"], P_last=checkpoint["P"])
+            self.state.begin_step()
             self.stable.modulus = checkpoint["modulus"]
             self.first = checkpoint["step"] + 1
-            self.F_last, self.P_last = checkpoint["F"], checkpoint["P"]
-            self.F_start, self.P_start = self.F_last, self.P_last
             if self.in_step is not None:
                 self._restore_in_step(self.in_step)
+
+    def _strategy(self, ref):
+        """The macro update of the scene's coupling scheme (:mod:`rvelab.fe2.macro_update`)."""
+        c, steps = self.scene["coupling"], micro_steps(self.scene)
+        if self.scheme != "quasi-newton":
+            return DynamicRelaxationUpdate(self.problem, self.dr, self.stable, self.macro,
+                                           nested=self.scheme == "nested", micro_steps=steps, name=self.scene.name)
+        lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(self.scene))
+        qn = QuasiNewton(elastic_stiffness(self.mesh, lam, mu), self.free, self.problem.prescribed,
+                         c["anderson_depth"])
+        return QuasiNewtonUpdate(self.problem, self.mesh, qn, steps, c["strain_rate"], c["ramp_steps"])
+
+    @property
+    def qn(self):
+        """The quasi-Newton iteration (its secants are checkpointed), or None for the other schemes."""
+        return getattr(self.update, "qn", None)
 
     # -- setup ----------------------------------------------------------------------
     def _reference(self, resume):
@@ -247,7 +272,7 @@ class FE2Run:
             self.scene, units="lj", stress_unit="lj force/length (2D)", dimension=2, scheme=self.scheme,
             problem=self.macro["problem"], element=self.macro["element"], ranks=self.comm.size,
             rves_per_instance=self.scene["micro"]["rves_per_instance"], rve_particles=ref.rve.natoms,
-            rve_modulus_estimate=ref.modulus)
+            rve_modulus_estimate=ref.modulus, path_floor_cap=self.cap.cap, path_floor_cap_source=self.cap.source)
 
     def _write_static(self, ref):
         m = self.mesh
@@ -266,9 +291,9 @@ class FE2Run:
             t0, self.cpu0 = time.perf_counter(), time.process_time()
             self.farm.set_F(np.broadcast_to(np.eye(3), (self.mesh.npoints, 3, 3)))
             steps, ok = self.farm.relax()
-            self.F_last = self.mesh.deformation_gradients(self.state.d)
-            self.P_last = self.farm.first_piola()
-            fint = self.mesh.internal_force(self.P_last)
+            self.state.observe(self.mesh.deformation_gradients(self.state.dr.d), self.farm.first_piola())
+            self.state.begin_step()  # load step 0 starts and ends at F = 1: a path floor of 0
+            fint = self.mesh.internal_force(self.state.P_last)
             self._finish_step(0, fint, iterations=0, micro=steps, converged=ok, t0=t0, ratio=0.0)
             self.first = 1
         try:
@@ -283,7 +308,7 @@ class FE2Run:
 
     def _macro_F(self, k, it):
         """F at every sampling point from the current displacements."""
-        F = self.mesh.deformation_gradients(self.state.d)
+        F = self.mesh.deformation_gradients(self.state.dr.d)
         check_deformation(F, self.mesh.per_element,
                           f"scene {self.scene.name}, load step {k}, macro iteration {it}", self.farm.min_det)
         return F
@@ -291,7 +316,7 @@ class FE2Run:
     def _internal_force(self, k, it, F):
         """f_int from the RVEs' stresses under ``F`` (kept as the last F and P)."""
         P = self.farm.first_piola()
-        self.F_last, self.P_last = F, P
+        self.state.observe(F, P)
         fint = self.mesh.internal_force(P)
         if not np.all(np.isfinite(fint)):
             raise RVEError(f"scene {self.scene.name}: load step {k}, macro iteration {it}: "
@@ -314,11 +339,11 @@ class FE2Run:
     def _load_step(self, k):
         """Load step ``k``: the scheme's start, then iterations until equilibrium (rvelab.fe2.macro_update);
         or, resumed inside it, the iterations from the one its checkpoint reached."""
-        m, upd = self.macro, self.update
+        m, upd, state = self.macro, self.update, self.state
         fext = self.problem.external(k)
         if self.in_step is None:
-            self.F_start, self.P_start = self.F_last, self.P_last
-            upd.start(k, fext)
+            state.begin_step()
+            upd.start(k, state, fext)
             tally, first = checkpoints.StepTally(micro_max=np.zeros(self.mesh.npoints)), 1
         else:  # restored in __init__ (_restore_in_step)
             tally, first, self.in_step = self.in_step.tally, self.in_step.iteration, None
@@ -327,24 +352,24 @@ class FE2Run:
         for it in range(first, m["max_iterations"] + 1):
             self._safe_point(k, it, tally, t0, first)
             F = self._macro_F(k, it)
-            tally.micro += upd.advance(F)
+            tally.micro += upd.advance(F, self.farm)
             fint = self._internal_force(k, it, F)
             r = fext - fint
             residual = self._residual_ratio(r, fint)
-            settled, tally.ratio = upd.measure(k, it, r, residual)
+            settled, tally.ratio = upd.measure(k, it, state, r, residual)
             if upd.micro_check:
                 tally.micro_ok, tally.micro_max, tally.micro_ratio = self._micro_check(tally.micro_max)
             # a state already in equilibrium moves at round-off level (a patch test)
             at_rest = np.max(np.abs(r[self.free]), initial=0.0) <= 1e-12 * np.max(np.abs(fint))
             if self.trace and it % self.trace == 0:
-                self.say(f"  it {it}: {upd.describe(tally.ratio, r)}  micro {tally.micro_ratio:.3e}")
+                self.say(f"  it {it}: {upd.describe(state, tally.ratio, r)}  micro {tally.micro_ratio:.3e}")
             # a small kinetic energy alone is not equilibrium: a heavily damped mesh on RVEs that
             # lag behind creeps with little of it (the thesis's 6.3.1 data: 15-85 % residual)
             if (settled and residual <= m["residual_tol"] or at_rest) and tally.micro_ok:
                 converged = True
                 break
-            upd.move(r)
-        upd.finish(self.F_start, self.P_start)
+            upd.move(state, r)
+        upd.finish(state)
         self._finish_step(k, fint, iterations=it, micro=tally.micro, converged=converged, t0=t0,
                           ratio=tally.ratio)
 
@@ -373,8 +398,9 @@ class FE2Run:
         if self.comm.rank != 0:
             return
         history = self.qn.history if self.qn is not None else []
-        ck = checkpoints.InStep(step=k, iteration=it, state=self.state, farm_F=self.farm.F, F_last=self.F_last,
-                                P_last=self.P_last, tally=tally, history=history, cpu=cpu, blobs=blobs)
+        s = self.state
+        ck = checkpoints.InStep(step=k, iteration=it, state=s.dr, farm_F=self.farm.F, F_last=s.F_last,
+                                P_last=s.P_last, tally=tally, history=history, cpu=cpu, blobs=blobs)
         with self.res.step() as h5:
             checkpoints.write_in_step(h5, ck)
 
@@ -383,7 +409,7 @@ class FE2Run:
         if ck.step != self.first:
             raise SetupError(f"--resume: {self.out}: the checkpoint inside load step {ck.step} does not follow "
                              f"the one of load step {self.first - 1}")
-        self.state, self.F_last, self.P_last = ck.state, ck.F_last, ck.P_last
+        self.state.dr, self.state.F_last, self.state.P_last = ck.state, ck.F_last, ck.P_last
         if self.qn is not None:
             self.qn.history = list(ck.history)
         # this rank's CPU seconds before the stop (a rank that did not exist then starts at 0)
@@ -391,58 +417,30 @@ class FE2Run:
 
     def _finish_step(self, k, fint, iterations, micro, converged, t0, ratio):
         s = self.state
-        measures = self.problem.measures(k, s.d, fint)
-        positions = self.farm.positions(self.snapshots) if len(self.snapshots) else None
-        outputs = self.farm.outputs()
-        outside = self.farm.outside()
-        mine = self.farm.own_restart_blobs()
-        blobs = self.farm.restart_blobs(mine)
-        floor = self._floor(k)
-        self.step_start_blobs = mine
+        measures = self.problem.measures(k, s.dr.d, fint)
+        report = self.farm.step_report(self.snapshots)
+        mine, blobs = self.farm.checkpoint_blobs()
+        floor = None if self.floor is None else self.floor.measure(k, s.F_last, [len(g) for g in self.farm.groups],
+                                                                     mine)
         # CPU seconds of every rank in this load step: a rank that waits asleep uses less than the wall time
         cpu = self.comm.gather(time.process_time() - self.cpu0, root=0)
         if self.comm.rank == 0:
-            record = {"F": self.F_last, "P": self.P_last, "sigma": outputs.sigma,
-                      "volume": outputs.volume, "d": s.d, "macro_iterations": iterations,
-                      "micro_steps": micro, "converged": float(converged), "kinetic_ratio": ratio,
-                      "alpha": s.alpha, "dt": s.dt, "wall_time": time.perf_counter() - t0,
-                      "rank_cpu_time": np.asarray(cpu, dtype=float),
-                      "rve_outside": outside}
-            record.update(measures)
-            if floor is not None:  # row 0 (the start) has no increment: floor 0, ratio nan
-                total = int(floor.sum())
-                record.update(floor_steps=total, floor_ratio=micro / total if total else float("nan"),
-                              rve_floor_steps=floor)
-            if positions is not None:
-                from rvelab.fe2.plot import contacts
-
-                record["rve_positions"] = positions
-                radii = np.asarray(self.ref_rve.radii)  # contacts of the stored RVEs (thesis 6.3.2: ~230 000 in all)
-                record["rve_contacts"] = np.array([len(contacts(x, radii)[0]) for x in positions])
+            work = StepWork(iterations=iterations, micro=micro, converged=converged, ratio=ratio,
+                            wall=time.perf_counter() - t0, cpu=cpu)
+            record = step_record(s, measures, report, work, self.radii,
+                                 rve_path_floor(s.F_start, s.F_last, self.cap.cap), floor)
             with self.res.step() as h5:  # the step's record and its checkpoint, or neither
                 self.res.append(GROUP, record)
                 self._write_checkpoint(h5, k, blobs)
-            self.say(f"[fe2] load step {k}/{self.problem.steps}  d {measures['displacement']:.5g}  "
-                     f"load {measures['load']:.5g}  macro it {iterations}  micro steps {micro}  "
-                     + (f"(floor {int(floor.sum())}, ratio {micro / floor.sum():.2f})  "
-                        if floor is not None and floor.sum() else "") +
-                     f"{'' if converged else 'NOT CONVERGED  '}{record['wall_time']:.1f} s")
-        check_rves_together(outside, self.farm.natoms, self.scene["micro"]["max_outside"], self.farm.F,
+            self.say(step_line(k, self.problem.steps, record))
+        check_rves_together(report.outside, self.farm.natoms, self.scene["micro"]["max_outside"], self.farm.F,
                             self.mesh.per_element, f"scene {self.scene.name}, load step {k}")
-
-    def _floor(self, k):
-        """The floor of load step ``k`` (:mod:`rvelab.fe2.floor`), per RVE; None when not measured."""
-        if not self.measure_floor:
-            return None
-        if k == 0:
-            return np.zeros(self.mesh.npoints, dtype=int)
-        return floor_steps(self.ref_rve, self.micro, self.work, self.comm, self.per_instance, self.mesh.npoints,
-                           self.step_start_blobs, self.F_last, [len(g) for g in self.farm.groups], self.classes)
 
     # -- checkpoints ----------------------------------------------------------------
     def _write_checkpoint(self, h5, k, blobs):
         """The state after load step ``k`` into ``h5`` (the open step of the result file)."""
-        checkpoints.write_step(h5, k, self.state, self.F_last, self.P_last, self.stable.modulus,
+        s = self.state
+        checkpoints.write_step(h5, k, s.dr, s.F_last, s.P_last, self.stable.modulus,
                                [len(grp) for grp in self.farm.groups], blobs)
 
     def _read_checkpoint(self):

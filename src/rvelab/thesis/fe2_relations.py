@@ -93,6 +93,21 @@ def fe2_drop(results):
     return rows
 
 
+def path_floors(r):
+    """The path floor of every load step of result ``r`` (rvelab.fe2.path_floor): the file's, or for a file
+    written before it was recorded, from its F under the scene's ``[coupling] strain_rate``; None without."""
+    g = r.data
+    if "path_floor" in g:
+        return np.asarray(g["path_floor"], dtype=float)
+    cap = r.scene["coupling"].get("strain_rate", 0)
+    if not cap > 0 or "F" not in g:
+        return None
+    from rvelab.fe2.path_floor import rve_path_floor
+
+    F = np.asarray(g["F"])
+    return np.array([0.0] + [rve_path_floor(a, b, cap).sum() for a, b in zip(F[:-1], F[1:])])
+
+
 def fe2_effort(results):
     """Fig. 60b: the relaxation steps per load step vary considerably; ours per scheme, with the floor."""
     rows = []
@@ -103,6 +118,9 @@ def fe2_effort(results):
                 f"{micro.min():.0f}-{micro.max():.0f} ({r.scene['coupling']['scheme']})")
         if "floor_steps" in g and g["floor_steps"][1:].sum() > 0:
             text += f"; {g['micro_steps'][1:].sum() / g['floor_steps'][1:].sum():.2f} x the floor"
+        path = path_floors(r)
+        if path is not None and path[1:].sum() > 0:
+            text += f"; {g['micro_steps'][1:].sum() / path[1:].sum():.2f} x the path floor"
         rows.append(Row("relaxation steps per load step", "vary considerably; > 430 without adaptive damping "
                         "(Fig. 60b)", text, None))
     return rows
@@ -162,7 +180,7 @@ def fe2_friction_angle(results):
 def fe2_band(results):
     """6.3.2: the localised zone develops where the friction is reduced (Fig. 64): the macro rotation in the
     weak band's elements against the others at the end."""
-    from rvelab.fe2.plot import rotation_angle
+    from rvelab.fe2.measures import rotation_angle
 
     rows = []
     for r in results:
