@@ -25,11 +25,13 @@ from pathlib import Path
 import numpy as np
 
 from rvelab.errors import RVEError, SetupError
+from rvelab.fe2 import tangent
 from rvelab.frame import Frame
 from rvelab.lammps_rve import LammpsRVE
+from rvelab.library import penalty_modes
 from rvelab.outputs import RVEOutputs
 
-FIX, RELAX = "rvelab_P", "rvelab_relax"
+FIX, RELAX, CONTACTS = "rvelab_P", "rvelab_relax", "rvelab_contacts"
 
 
 @dataclass
@@ -45,6 +47,8 @@ class MicroSettings:
     penalty: tuple = ()
     skin: float = 0.1  # neighbour skin (length)
     weak_contact: list = ()  # pair lines of the RVEs of class 1 (a weakened band, [micro] weak_friction_angle)
+    law: object = None  # rvelab.fe2.tangent.ContactLaw of the contacts (None: the law has no contact tangent)
+    weak_law: object = None  # that of the RVEs of class 1
 
 
 @dataclass
@@ -173,6 +177,10 @@ class RVEFarm:
         self.room = float(np.min((hi - lo + self.gap) / (hi - lo)))
         # the reference positions, to map the current ones back (outside())
         self.reference, self.rmax = x, float(r.max())
+        # what the contact tangent needs of the RVE: its links (0-based), their vectors, its area
+        self.links = np.asarray(rve.frame.links, dtype=int).reshape(-1, 2) - 1
+        self.link_vectors = x[self.links[:, 1]] - x[self.links[:, 0]]
+        self.volume = float(rve.volume)
         return layouts
 
     # -- instances ----------------------------------------------------------------
@@ -189,6 +197,8 @@ class RVEFarm:
         rve.command([f"fix {RELAX} all rve/relax alpha {float(m.alpha)!r}", "compute rvelab_ke all ke/atom"])
         if rve.particles != "ellipse":  # ellipses: their own inertia, kinetic_energies()
             rve.command("compute rvelab_erot all erotate/sphere/atom")
+        else:  # the contact rows of the contact tangent (contact_tangents); computed only when read
+            rve.command(f"compute {CONTACTS} all rve/ellipse/contacts")
         return rve
 
     def _start(self, g, data, frame):
@@ -262,6 +272,48 @@ class RVEFarm:
                     out[name][self.groups[g]] = value
         return RVEOutputs(**out)
 
+    def contact_tangents(self):
+        """dP̄/dF̄ (K, 4, 4) of every RVE at its current state from its contact network, the frame's
+        penalty links included (:func:`rvelab.fe2.tangent.penalty_tangent`), on all ranks.
+
+        Each instance first evaluates its forces at the current state (``run 0``, a setup, which
+        changes no contact history) for its contact rows; its next run is a full setup again.
+        """
+        from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+        mine = {}
+        for g, rve in self.instances.items():
+            law = self.micro.weak_law if self.classes[self.groups[g][0]] else self.micro.law
+            if law is None:
+                raise SetupError("fe2 farm: the contact tangent needs the thesis's law (pair rve/ellipse with "
+                                 "measure depth, [contact] model = \"ellipse\", measure = \"depth\")")
+            rve.run(0)
+            self.started.discard(g)
+            lmp = rve.lmp
+            rows = np.asarray(lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY),
+                              dtype=float).reshape(-1, 9)
+            _, eps_f, eps_c = penalty_modes(lmp, FIX)
+            n = lmp.extract_setting("nlocal")
+            tags = np.asarray(lmp.numpy.extract_atom("id"))[:n] - 1
+            x = np.empty((len(self.groups[g]) * self.natoms, 2))
+            x[tags] = np.asarray(lmp.numpy.extract_atom("x"))[:n, :2]
+            a, b = rows[:, 7].astype(int) - 1, rows[:, 8].astype(int) - 1
+            out = np.empty((len(self.groups[g]), 4, 4))
+            for island in range(len(self.groups[g])):
+                sel = a // self.natoms == island
+                c = tangent.Contacts(a=a[sel] % self.natoms, b=b[sel] % self.natoms, normal=rows[sel, :2],
+                                     fn=rows[sel, 3], ft=rows[sel, 4], point=rows[sel, 5:7])
+                own = x[island * self.natoms:(island + 1) * self.natoms]
+                K, G = tangent.stiffness(own, c, law)
+                out[island] = tangent.penalty_tangent(K, G, self.links, self.link_vectors, self.volume,
+                                                      eps_f, eps_c or 0.0)
+            mine[g] = out
+        C = np.empty((self.count, 4, 4))
+        for part in self.comm.allgather(mine):
+            for g, c in part.items():
+                C[self.groups[g]] = c
+        return C
+
     # -- stepping -------------------------------------------------------------------
     def kinetic_energies(self):
         """Kinetic energy (translation + rotation) of every RVE, (K,), on all ranks."""
@@ -311,6 +363,30 @@ class RVEFarm:
             run = int(steps) * j // n - int(steps) * (j - 1) // n
             done += self.advance(run)
         return done
+
+    def ramp_each(self, F, steps, batch):
+        """Move every RVE's F linearly to ``F`` over its own ``steps`` (K,) steps, in runs of ``batch``.
+
+        The islands of one instance step together, so an instance takes the most steps any of its
+        RVEs needs; an instance whose RVEs need none does not run. Returns the micro steps done
+        (RVE-steps over all ranks: an instance's steps times its RVEs).
+        """
+        F = np.asarray(F, dtype=float)
+        self._check_room(F)  # and the start is admissible: the room is convex in F
+        steps = np.asarray(steps, dtype=int)
+        per_instance = [int(steps[grp].max()) if len(grp) else 0 for grp in self.groups]
+        for g, rve in self.instances.items():
+            grp, n_steps = self.groups[g], per_instance[g]
+            if n_steps <= 0:  # not run: a changed F takes effect at its next run
+                if not np.array_equal(F[grp], self.F[grp]):
+                    rve.set_F(F[grp])
+                continue
+            start, n = self.F[grp].copy(), max(n_steps // int(batch), 1)
+            for j in range(1, n + 1):
+                rve.set_F(start + (j / n) * (F[grp] - start))
+                self._run(g, n_steps * j // n - n_steps * (j - 1) // n)
+        self.F = F.copy()
+        return int(sum(n * len(grp) for n, grp in zip(per_instance, self.groups)))
 
     def relax(self):
         """Relax every RVE until E_kin / E_kin,max <= tol (per RVE) or max_steps.

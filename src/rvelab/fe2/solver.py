@@ -46,6 +46,7 @@ from rvelab.fe2.problems import make_problem
 from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_tangent
 from rvelab.fe2.scene import micro_steps
 from rvelab.fe2.step_record import GROUP, StepWork, step_line, step_record
+from rvelab.fe2.tangent import ContactLaw
 from rvelab.lifecycle import (Interrupted, deferred_interrupts, interrupt_pending, record_resumed_scene,
                               result_attributes, run_lifecycle)
 
@@ -58,10 +59,22 @@ def micro_settings(scene, mean_radius):
     if m["weak_friction_angle"] > 0:  # the band's RVEs: the same law with less friction
         weak = contact_commands(dict(scene["contact"], friction_angle=m["weak_friction_angle"]), scene.path,
                                 mean_radius)
+    c = scene["contact"]
     return MicroSettings(timestep=float(scene["scene"]["timestep"]), alpha=float(m["alpha"]), tol=float(m["tol"]),
                          chunk=int(m["chunk"]), max_steps=int(m["max_steps"]),
-                         contact=contact_commands(scene["contact"], scene.path, mean_radius),
-                         penalty=tuple(m["penalty"]), skin=float(m["skin"]), weak_contact=weak)
+                         contact=contact_commands(c, scene.path, mean_radius),
+                         penalty=tuple(m["penalty"]), skin=float(m["skin"]), weak_contact=weak,
+                         law=contact_law(c), weak_law=contact_law(c, m["weak_friction_angle"]) if weak else None)
+
+
+def contact_law(contact, friction_angle=None):
+    """The :class:`rvelab.fe2.tangent.ContactLaw` of a ``[contact]`` section, or None for a law without a
+    contact tangent (only the thesis's law under ``measure depth`` has one)."""
+    if contact["model"] != "ellipse" or contact["measure"] != "depth":
+        return None
+    angle = contact["friction_angle"] if friction_angle is None else friction_angle
+    return ContactLaw(kn=float(contact["normal_stiffness"]), kt=float(contact["tangential_stiffness"]),
+                      mu=float(np.tan(np.radians(angle))), hardening=float(contact["hardening"]))
 
 
 def reference_path_cap(scene, ref):

@@ -1,0 +1,140 @@
+"""The contact tangent of a relaxed FE² RVE (rvelab.fe2.tangent) against central differences of its P̄."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rvelab.scene import load_scene
+from rvelab.scene_text import set_keys
+
+THESIS = Path(__file__).resolve().parents[1] / "inputs" / "scenes" / "thesis"
+COMPONENTS = [(0, 0), (0, 1), (1, 0), (1, 1)]  # the order of C's rows and columns
+
+
+@pytest.fixture(scope="module")
+def jammed(tmp_path_factory):
+    """The square specimen's 60-disc RVE with the thesis's law, jammed to 1e4, and its micro settings."""
+    from rvelab.fe2 import microstructure
+    from rvelab.fe2.solver import micro_settings
+    from rvelab.scene_rve import build_rve
+
+    work = tmp_path_factory.mktemp("tangent")
+    source = THESIS / "6.3.1-square-1e4.toml"
+    path = work / "scene.toml"
+    path.write_text(set_keys(source.read_text(), {"build.particles": 60}, str(source)))
+    scene = load_scene(path)
+    rve = build_rve(scene)
+    micro = micro_settings(scene, float(np.mean(rve.radii)))
+    ref = microstructure.jammed_reference(rve, micro, 0.0, work / "ref", jam_pressure=scene["micro"]["jam_pressure"])
+    return ref, micro, work
+
+
+def central_differences(ref, micro, work, h, prefix):
+    """(C from the contact network at rest, dP̄/dF̄ by central differences ±h, the farm's first RVE's
+    contacts and positions): nine RVEs relaxed at F = 1 (a new instance has no contact history yet),
+    the contact tangent read, then eight of them relaxed again under F = 1 ± h in each component."""
+    from rvelab.fe2.comm import SerialComm
+    from rvelab.fe2.farm import RVEFarm
+
+    tight = replace(micro, tol=1e-14, max_steps=20000, chunk=200)
+    farm = RVEFarm(ref.rve, 9, tight, work, SerialComm(), 9, prefix=prefix)
+    try:
+        farm.set_F(np.tile(np.eye(3), (9, 1, 1)))
+        farm.relax()
+        C = farm.contact_tangents()
+        F = np.tile(np.eye(3), (9, 1, 1))
+        for c, (i, j) in enumerate(COMPONENTS):
+            F[1 + 2 * c, i, j] += h
+            F[2 + 2 * c, i, j] -= h
+        farm.set_F(F)
+        farm.relax()
+        P = farm.first_piola()
+    finally:
+        farm.close()
+    fd = np.stack([(P[1 + 2 * c] - P[2 + 2 * c])[:2, :2].ravel() / (2 * h) for c in range(4)], axis=1)
+    return C, fd
+
+
+@pytest.fixture(scope="module")
+def at_rest(jammed):
+    ref, micro, work = jammed
+    return central_differences(ref, micro, work, 1e-6, "at-rest")
+
+
+def test_the_condensed_contact_tangent_is_the_central_difference_of_the_stress_at_rest(at_rest):
+    """Jammed and at rest (no contact slides under a 1e-6 strain), the tangent from the contact network
+    with every grain's motion condensed out, the penalty links included, is dP̄/dF̄ to 1e-4; the nine
+    RVEs are copies, so every one has the same tangent."""
+    C, fd = at_rest
+    assert np.allclose(C, C[0], rtol=1e-8, atol=0)  # up to the round-off of the islands' offsets
+    err = np.abs(C[0] - fd).max() / np.abs(fd).max()
+    assert err < 1e-4, (err, C[0], fd)
+    assert abs(fd[0, 1] - fd[1, 0]) > 0.1 * abs(fd[0, 1])  # the remap makes it unsymmetric, and the tangent sees it
+
+
+def test_what_the_tangent_needs_to_be_right(jammed, at_rest):
+    """Left out, the remap's lost tangential displacement puts the tangent 5-20 % off; the affine-only
+    tangent (every grain follows F̄, YADE's) is at least 1.5 times too stiff in compression and 4 times in
+    shear: the grains' non-affine motion is most of a granular RVE's compliance."""
+    from rvelab.fe2 import tangent
+    from rvelab.fe2.comm import SerialComm
+    from rvelab.fe2.farm import RVEFarm
+
+    ref, micro, work = jammed
+    _, fd = at_rest
+    farm = RVEFarm(ref.rve, 1, replace(micro, tol=1e-14, max_steps=20000, chunk=200), work, SerialComm(), 1,
+                   prefix="one")
+    try:
+        farm.set_F(np.eye(3)[None])
+        farm.relax()
+        contacts, x, eps = contact_rows(farm)
+    finally:
+        farm.close()
+    K, G = tangent.stiffness(x, contacts, micro.law, remap=False)
+    without = tangent.penalty_tangent(K, G, farm.links, farm.link_vectors, farm.volume, *eps)
+    off = np.abs(without - fd).max() / np.abs(fd).max()
+    assert 0.05 < off < 0.2, off
+    affine = tangent.affine_tangent(x, contacts, micro.law, farm.volume)
+    assert affine[0, 0] > 1.5 * fd[0, 0] and affine[3, 3] > 1.5 * fd[3, 3]
+    assert affine[1, 1] > 4 * fd[1, 1]
+
+
+def contact_rows(farm):
+    """(contacts, positions, (eps_f, eps_c)) of the one RVE of ``farm`` (one instance, one island)."""
+    from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+    from rvelab.fe2 import tangent
+    from rvelab.fe2.farm import CONTACTS, FIX
+    from rvelab.library import penalty_modes
+
+    rve = farm.instances[0]
+    rve.run(0)
+    rows = np.asarray(rve.lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 9)
+    _, eps_f, eps_c = penalty_modes(rve.lmp, FIX)
+    a, b = rows[:, 7].astype(int) - 1, rows[:, 8].astype(int) - 1
+    contacts = tangent.Contacts(a=a, b=b, normal=rows[:, :2], fn=rows[:, 3], ft=rows[:, 4], point=rows[:, 5:7])
+    return contacts, farm.positions([0])[0], (eps_f, eps_c or 0.0)
+
+
+def test_a_sliding_contact_keeps_only_its_normal_stiffness_and_follows_the_cone():
+    """Two discs in contact, B on the cone: its tangential force changes by ± mu df_n, no k_t; sticking,
+    by k_t along t. Checked on the stiffness of the pair against the law's own increments."""
+    from rvelab.fe2 import tangent
+
+    law = tangent.ContactLaw(kn=1e8, kt=5e7, mu=0.5)
+    x = np.array([[0.0, 0.0], [1.9, 0.0]])  # radii 1: overlap 0.1
+    for ft, sliding in ((1e5, False), (0.5 * 1e7, True)):
+        c = tangent.Contacts(a=np.array([0]), b=np.array([1]), normal=np.array([[1.0, 0.0]]), fn=np.array([1e7]),
+                             ft=np.array([ft]), point=np.array([[0.95, 0.0]]))
+        assert tangent.sliding(c, law)[0] == sliding
+        K, G = tangent.stiffness(x, c, law, geometric=False)
+        approach = np.zeros(6)
+        approach[3] = -1e-6  # B towards A: f_n on B grows by kn 1e-6
+        df = -K @ approach
+        assert df[3] == pytest.approx(law.kn * 1e-6)  # along n on B
+        assert df[4] == pytest.approx(law.mu * law.kn * 1e-6 if sliding else 0.0)
+        shear = np.zeros(6)
+        shear[4] = 1e-6  # B along t
+        assert (-K @ shear)[4] == pytest.approx(0.0 if sliding else -law.kt * 1e-6)
