@@ -247,7 +247,7 @@ def test_checkpoint_resume_reproduces_the_uninterrupted_run(tmp_path, scheme):
         assert b["fe2"]["F"].shape[0] == a["fe2"]["F"].shape[0] == 4
         for k in a["fe2"]:  # bit for bit (the rve fixes restore the box's shrink-wrap margin)
             if k not in ("wall_time", "rank_cpu_time"):  # measured times
-                assert np.array_equal(a["fe2"][k][()], b["fe2"][k][()]), k
+                assert np.array_equal(a["fe2"][k][()], b["fe2"][k][()], equal_nan=True), k
 
 
 def test_a_run_that_cannot_go_on_says_why_in_its_file_and_a_resume_clears_it(tmp_path, monkeypatch):

@@ -29,7 +29,7 @@ def assert_same_rows(a, b):
         assert hb["fe2"]["F"].shape[0] == ha["fe2"]["F"].shape[0] == 4
         for k in ha["fe2"]:
             if k not in MEASURED:
-                assert np.array_equal(ha["fe2"][k][()], hb["fe2"][k][()]), k
+                assert np.array_equal(ha["fe2"][k][()], hb["fe2"][k][()], equal_nan=True), k
 
 
 def signal_after(FE2Run, monkeypatch, step, iteration, rank=None):

@@ -138,3 +138,55 @@ def test_a_sliding_contact_keeps_only_its_normal_stiffness_and_follows_the_cone(
         shear = np.zeros(6)
         shear[4] = 1e-6  # B along t
         assert (-K @ shear)[4] == pytest.approx(0.0 if sliding else -law.kt * 1e-6)
+
+
+def test_the_macro_stiffness_of_the_tangents_is_the_derivative_of_the_internal_force():
+    """For P = C : (F - 1) with a different unsymmetric C at every sampling point, f_int is linear in d and
+    K d = f_int(d) (P1 and P2)."""
+    from rvelab.fe2.mesh import MacroMesh
+    from rvelab.fe2.problems import rectangle
+    from rvelab.fe2.tangent_stiffness import tangent_stiffness
+
+    rng = np.random.default_rng(3)
+    for element in ("P1", "P2"):
+        mesh = MacroMesh(rectangle(1.5, 1.0, 3, 2), element)
+        C = rng.standard_normal((mesh.npoints, 4, 4))
+        d = 1e-3 * rng.standard_normal(mesh.ndofs)
+        F = mesh.deformation_gradients(d)
+        P = np.zeros_like(F)
+        P[:, :2, :2] = np.einsum("qab,qb->qa", C, (F[:, :2, :2] - np.eye(2)).reshape(-1, 4)).reshape(-1, 2, 2)
+        K = tangent_stiffness(mesh, C)
+        np.testing.assert_allclose(K @ d, mesh.internal_force(P), rtol=1e-10, atol=1e-12 * np.abs(K @ d).max())
+
+
+def test_a_regularised_stressless_rve_keeps_its_element_invertible():
+    """A P2 patch pressed on its top edge, one element's three RVEs stressless (C = 0): unregularised K is
+    singular (the element's boundary midside node has no stiffness); regularised, the predictor K dd = f
+    keeps every element's det F > 0 and moves that element no more than 100 times the others' strain."""
+    from scipy.sparse.linalg import spsolve
+
+    from rvelab.fe2.mesh import MacroMesh
+    from rvelab.fe2.problems import rectangle
+    from rvelab.fe2.tangent_stiffness import isotropic_tangent, regularised, tangent_stiffness
+
+    mesh = MacroMesh(rectangle(2.0, 2.0, 2, 2), "P2")
+    lam, mu = 1e7, 1e7
+    C = np.tile(isotropic_tangent(lam, mu), (mesh.npoints, 1, 1))
+    left = int(np.argmin(mesh.mesh.p[0, mesh.mesh.t].mean(axis=0)))  # an element on the free left side
+    points = np.arange(left * mesh.per_element, (left + 1) * mesh.per_element)
+    C[points] = 0.0
+    bottom = np.concatenate([mesh.dofs_where(lambda x: x[1] < 1e-9, c) for c in (0, 1)])
+    top = mesh.dofs_where(lambda x: x[1] > 2.0 - 1e-9, 1)
+    free = np.setdiff1d(np.arange(mesh.ndofs), bottom)
+    f = np.zeros(mesh.ndofs)
+    f[top] = -1e5
+    plain = np.asarray(tangent_stiffness(mesh, C).tocsc()[free][:, free].todense())
+    assert np.linalg.matrix_rank(plain) < len(free)
+    K = tangent_stiffness(mesh, regularised(C, lam, mu)).tocsc()[free][:, free]
+    d = np.zeros(mesh.ndofs)
+    d[free] = spsolve(K, f[free])
+    F = mesh.deformation_gradients(d)[:, :2, :2]
+    assert np.all(np.linalg.det(F) > 0)
+    strain = np.abs(F - np.eye(2)).reshape(len(F), -1).max(axis=1)
+    others = np.setdiff1d(np.arange(mesh.npoints), points)
+    assert strain[points].max() < 100 * strain[others].max()

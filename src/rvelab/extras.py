@@ -13,7 +13,7 @@ from rvelab.errors import SetupError
 #: extra -> what it installs (kept in step with pyproject.toml)
 EXTRAS = {
     "ase": "ase",
-    "fe2": "scikit-fem, mpi4py",
+    "fe2": "scikit-fem, mpi4py, meshio, threadpoolctl",
     "md": "MDAnalysis",
     "all": "every extra",
 }

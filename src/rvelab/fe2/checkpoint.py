@@ -8,7 +8,8 @@
   stopped by a signal, at the next macro iteration, and every
   ``[output] checkpoint_iterations`` macro iterations if that is set. It adds
   the iteration reached, the step's tallies (micro steps, the RVEs' kinetic
-  energy maxima, the time spent), the quasi-Newton secants and the instances'
+  energy maxima, the time spent), the quasi-Newton secants, the contact tangents the step is
+  preconditioned with (preconditioner = "tangent") and the instances'
   restart files at that iteration; ``--resume`` continues the load step from
   there. The next load step's checkpoint replaces it.
 
@@ -53,6 +54,7 @@ class InStep:
     history: list = field(default_factory=list)  # quasi-Newton (d, g) pairs
     cpu: list = field(default_factory=list)  # every rank's CPU seconds in the step
     blobs: list = field(default_factory=list)
+    tangents: np.ndarray = None  # (npoints, 4, 4) the contact tangents the step is preconditioned with
 
 
 def _put(g, name, value):
@@ -100,6 +102,8 @@ def write_in_step(h5, ck):
               "micro_max": t.micro_max, "rank_cpu": np.asarray(ck.cpu, dtype=float)}
     if s.d_prev is not None:
         arrays.update(d_prev=s.d_prev, r_prev=s.r_prev)
+    if ck.tangents is not None:
+        arrays.update(tangents=ck.tangents)
     if ck.history:
         arrays.update(history_d=np.array([h[0] for h in ck.history]), history_g=np.array([h[1] for h in ck.history]))
     for name, value in arrays.items():
@@ -141,4 +145,5 @@ def _read_in_step(g):
                       micro_ratio=float(a["micro_ratio"]), ratio=float(a["ratio"]), wall=float(a["wall"]))
     return InStep(step=int(a["step"]), iteration=int(a["iteration"]), state=state, farm_F=g["farm_F"][()],
                   F_last=g["F_last"][()], P_last=g["P_last"][()], tally=tally, history=history,
-                  cpu=list(g["rank_cpu"][()]), blobs=_blobs(g, int(a["instances"])))
+                  cpu=list(g["rank_cpu"][()]), blobs=_blobs(g, int(a["instances"])),
+                  tangents=g["tangents"][()] if "tangents" in g else None)

@@ -47,7 +47,7 @@ class DynamicRelaxationUpdate:
         self.nested, self.micro_steps, self.name = bool(nested), int(micro_steps), name
         self.micro_check = not self.nested  # nested: every RVE is relaxed each iteration
 
-    def start(self, k, state, fext):
+    def start(self, k, state, fext, farm):
         """Load step ``k``: the problem's guess, the prescribed values, the mesh at rest."""
         p, s = self.problem, state.dr
         s.d = p.guess(k, s.d).copy()
@@ -55,7 +55,7 @@ class DynamicRelaxationUpdate:
         s.v[p.prescribed] = 0.0
         s.kinetic_max, s.d_prev, s.r_prev = 0.0, None, None
 
-    def advance(self, F, farm):
+    def advance(self, F, farm, micro_max):
         """Hand ``F`` to the RVEs of ``farm`` and advance them; returns the micro steps done."""
         farm.set_F(F)
         if self.nested:
@@ -91,38 +91,80 @@ class DynamicRelaxationUpdate:
 
 
 class QuasiNewtonUpdate:
-    """``quasi-newton``: an elastic predictor, then the preconditioned residual with Anderson mixing.
+    """``quasi-newton``: a predictor, then the preconditioned residual with Anderson mixing.
 
     Parameters
     ----------
     problem : the macro problem (:mod:`rvelab.fe2.problems`)
     mesh : :class:`rvelab.fe2.mesh.MacroMesh` (f_int of the converged state, for the predictor)
     qn : :class:`rvelab.fe2.quasi_newton.QuasiNewton`
-    micro_steps : the fewest micro steps per iteration
-    strain_rate : the largest change of an RVE's F per micro step (0: micro_steps alone)
+    micro_steps : the fewest micro steps per iteration (``uniform``); under ``per-rve`` the fewest of an
+        RVE that moves (0: what its move needs at the cap)
+    strain_rate : the largest change of an RVE's F per micro step (0: micro_steps alone; ``per-rve``
+        takes ``cap`` then)
     ramp_steps : the RVEs' F moves to its new value in runs of this many steps
+    preconditioner : ``elastic`` (the isotropic K0 of the reference's probes, ``qn``'s own) or ``tangent``
+        (the RVEs' contact tangents at the start of every load step, :mod:`rvelab.fe2.tangent_stiffness`)
+    moduli : (λ, μ) of the reference's probes, whose isotropic tangent regularises the contact tangents
+    micro_work : ``uniform`` (every RVE steps as far as the one that moves most) or ``per-rve`` (every
+        RVE as far as its own F moves at the cap, and those still settling a few more)
+    cap : the cap of ``per-rve`` without a ``strain_rate`` (the path floor's, :mod:`rvelab.fe2.path_floor`)
+    settle_steps : steps an RVE gets under ``per-rve`` while its kinetic energy is above ``micro_tol``
+        of the largest in the load step
+    micro_tol : the micro tolerance ([micro] tol)
     """
 
     micro_check = True
 
-    def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps):
+    def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps, preconditioner="elastic",
+                 moduli=None, micro_work="uniform", cap=None, settle_steps=50, micro_tol=1e-4):
         self.problem, self.mesh, self.qn = problem, mesh, qn
         self.micro_steps, self.strain_rate, self.ramp_steps = int(micro_steps), float(strain_rate), int(ramp_steps)
+        self.preconditioner, self.moduli = preconditioner, moduli
+        self.micro_work, self.cap = micro_work, cap
+        self.settle_steps = -(-int(settle_steps) // self.ramp_steps) * self.ramp_steps
+        self.micro_tol = float(micro_tol)
+        self.tangents = None  # (npoints, 4, 4) the contact tangents of this load step (checkpointed)
 
-    def start(self, k, state, fext):
-        """Load step ``k``: the elastic predictor from the converged state; the secants forgotten."""
+    def start(self, k, state, fext, farm):
+        """Load step ``k``: the contact tangents of the converged state (``tangent``), then the predictor
+        from it; the secants forgotten."""
+        if self.preconditioner == "tangent":
+            self.use_tangents(farm.contact_tangents())
         p, s = self.problem, state.dr
         s.d = self.qn.predict(s.d.copy(), p.values(k), fext - self.mesh.internal_force(state.P_last),
                               p.values(k) - p.values(k - 1))
         self.qn.start()
 
-    def advance(self, F, farm):
-        """Ramp the RVEs of ``farm`` to ``F`` over at least ``micro_steps`` steps, no faster than the cap."""
+    def use_tangents(self, C):
+        """Precondition with the RVEs' tangents ``C`` (npoints, 4, 4), regularised (a resumed step's own)."""
+        from rvelab.fe2.tangent_stiffness import regularised, tangent_stiffness
+
+        self.tangents = np.asarray(C, dtype=float)
+        self.qn.set_stiffness(tangent_stiffness(self.mesh, regularised(self.tangents, *self.moduli)))
+
+    def advance(self, F, farm, micro_max):
+        """Ramp the RVEs of ``farm`` to ``F``, no faster than the cap; returns the micro steps done."""
+        if self.micro_work == "per-rve":
+            return farm.ramp_each(F, self.steps_per_rve(F, farm, micro_max), self.ramp_steps)
         steps = self.micro_steps
         if self.strain_rate > 0:  # no RVE's F moves faster than this per micro step
             change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).max()
             steps = max(steps, int(np.ceil(change / self.strain_rate / self.ramp_steps)) * self.ramp_steps)
         return farm.ramp_to(F, steps, self.ramp_steps)
+
+    def steps_per_rve(self, F, farm, micro_max):
+        """Every RVE's steps (npoints,) under ``per-rve``: its own largest change of F at the cap (whole
+        ramps), at least ``micro_steps`` if it moves, and ``settle_steps`` while it is still settling."""
+        cap = self.strain_rate if self.strain_rate > 0 else self.cap
+        change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).reshape(len(F), -1).max(axis=1)
+        steps = np.ceil(change / cap / self.ramp_steps).astype(int) * self.ramp_steps
+        steps = np.where(change > 0, np.maximum(steps, self.micro_steps), 0)
+        top = float(np.max(micro_max, initial=0.0))
+        if top > 0:
+            settling = farm.kinetic_energies() > self.micro_tol * top
+            steps = np.where(settling, np.maximum(steps, self.settle_steps), steps)
+        return steps
 
     def measure(self, k, it, state, residual, residual_ratio):
         """(True, the residual ratio): the residual alone decides."""

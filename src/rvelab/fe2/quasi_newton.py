@@ -71,12 +71,18 @@ class QuasiNewton:
 
     def __init__(self, K, free, prescribed, depth=5):
         require("scipy", "FE² (scikit-fem)", "fe2")
-        from scipy.sparse.linalg import splu
-
-        self.K, self.free, self.prescribed = K, np.asarray(free), np.asarray(prescribed)
-        self.lu = splu(K[self.free][:, self.free].tocsc()) if len(self.free) else None
+        self.free, self.prescribed = np.asarray(free), np.asarray(prescribed)
+        self.set_stiffness(K)
         self.depth = int(depth)
         self.history = []  # (d, g) pairs of this load step: g = K0^-1 r at d
+
+    def set_stiffness(self, K):
+        """Precondition with ``K`` (sparse, all dofs) from now on, e.g. the RVEs' contact tangents of a new
+        load step (:mod:`rvelab.fe2.tangent_stiffness`); factorised once."""
+        from scipy.sparse.linalg import splu
+
+        self.K = K
+        self.lu = splu(K[self.free][:, self.free].tocsc()) if len(self.free) else None
 
     def start(self):
         """Forget the secants: a new load step."""

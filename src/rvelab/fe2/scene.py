@@ -10,6 +10,8 @@ from rvelab.schema import REQUIRED
 
 PROBLEMS = ("patch", "square", "biaxial")
 SCHEMES = ("nested", "staggered", "quasi-newton")
+PRECONDITIONERS = ("elastic", "tangent")
+MICRO_WORK = ("uniform", "per-rve")
 #: micro steps per macro iteration when a scene gives none ([coupling] micro_steps = 0)
 DEFAULT_MICRO_STEPS = {"nested": 0, "staggered": 10, "quasi-newton": 100}
 
@@ -57,6 +59,8 @@ FE2_SCHEMA = {
         "anderson_depth": (int, 3),  # quasi-newton: secants kept by the Anderson mixing
         "strain_rate": ((int, float), 0.0),  # quasi-newton: largest change of an RVE's F per micro step (0: none)
         "measure_floor": (bool, False),  # relax every RVE alone after each load step's ΔF (rvelab.fe2.floor)
+        "preconditioner": (str, "elastic"),  # quasi-newton: elastic (isotropic, the probes) | tangent (contacts)
+        "micro_work": (str, "uniform"),  # quasi-newton: uniform (every RVE as the one moving most) | per-rve
     },
 }
 
@@ -108,6 +112,8 @@ FE2_RULES = {
         "anderson_depth": count(0),
         "strain_rate": number(ge=0, why="the largest change of an RVE's F per micro step; 0: micro_steps alone"),
         "measure_floor": Rule(lambda v: True, "true or false"),
+        "preconditioner": choice(*PRECONDITIONERS),
+        "micro_work": choice(*MICRO_WORK),
     },
 }
 
@@ -226,5 +232,14 @@ def check(s, fail):
         fail(f"[coupling] strain_rate caps how fast the quasi-newton scheme moves an RVE's F; the "
              f"{c['scheme']} scheme moves it by micro_steps alone: use scheme = \"quasi-newton\" or "
              f"strain_rate = 0, got strain_rate = {c['strain_rate']}")
+    for key, plain in (("preconditioner", "elastic"), ("micro_work", "uniform")):
+        if c[key] != plain and c["scheme"] != "quasi-newton":
+            fail(f"[coupling] {key} = {c[key]!r} belongs to the quasi-newton scheme; the {c['scheme']} scheme "
+                 f"takes only {key} = {plain!r}")
+    if c["preconditioner"] == "tangent" and not (s["contact"]["model"] == "ellipse"
+                                                  and s["contact"].get("measure") == "depth"):
+        fail(f"[coupling] preconditioner = \"tangent\" needs the thesis's law with the overlap as its measure "
+             f"([contact] model = \"ellipse\", measure = \"depth\"), got model {s['contact']['model']!r}"
+             + (f", measure {s['contact'].get('measure')!r}" if s["contact"]["model"] == "ellipse" else ""))
     if c["micro_steps"] < 0:
         fail(f"[coupling] micro_steps must be >= 1 (or 0: the scheme's default), got {c['micro_steps']}")

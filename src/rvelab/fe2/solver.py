@@ -110,6 +110,14 @@ def run_fe2(scene, out, resume=False, progress=print, comm=None, allow_changes=F
     collective call; the result file holds the completed load steps.
     """
     require("skfem", "FE² (scikit-fem)", "fe2")  # before any folder, mesh or RVE
+    threadpoolctl = require("threadpoolctl", "FE² (one BLAS thread)", "fe2")
+    # numpy's BLAS on one thread whatever was imported first: the frictional RVEs amplify the round-off
+    # a thread count changes (a 2-thread pinv put 6.3.1-square-quick's load step 2 on another path)
+    with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
+        return _run_fe2(scene, out, resume, progress, comm, allow_changes)
+
+
+def _run_fe2(scene, out, resume, progress, comm, allow_changes):
     comm = comm or world()
     say = progress if comm.rank == 0 else (lambda *a, **k: None)
     run = None
@@ -172,8 +180,9 @@ class FE2Run:
         checkpoint = self._read_checkpoint() if resume else None
         ref = self._reference(resume)
         self.stable.modulus = ref.modulus
-        self.update = self._strategy(ref)
         self.micro = micro_settings(scene, float(np.mean(ref.rve.radii)))
+        self.cap = reference_path_cap(scene, ref)
+        self.update = self._strategy(ref)
         per = scene["micro"]["rves_per_instance"]
         sizes = None if checkpoint is None else checkpoint["group_sizes"] or legacy_groups(mesh.npoints, per)
         self.classes = weak_band_classes(mesh, m["weak_band"])
@@ -186,7 +195,6 @@ class FE2Run:
             self.farm.set_F(self.in_step.farm_F if self.in_step else checkpoint["F"])
         self.checkpoint_every = int(scene["output"]["checkpoint_iterations"])
         self.radii = np.asarray(ref.rve.radii)
-        self.cap = reference_path_cap(scene, ref)
         self.floor = None
         if c["measure_floor"]:  # from this rank's instances at the start of the current load step
             start = None if checkpoint is None else {g: checkpoint["blobs"][g] for g in self.farm.mine}
@@ -226,7 +234,14 @@ class FE2Run:
         lam, mu = moduli_from_tangent(ref.tangent or reference_tangent_missing(self.scene))
         qn = QuasiNewton(elastic_stiffness(self.mesh, lam, mu), self.free, self.problem.prescribed,
                          c["anderson_depth"])
-        return QuasiNewtonUpdate(self.problem, self.mesh, qn, steps, c["strain_rate"], c["ramp_steps"])
+        per_rve = c["micro_work"] == "per-rve"
+        if per_rve and not (c["strain_rate"] > 0 or self.cap.cap > 0):
+            raise SetupError(f"scene {self.scene.path}: [coupling] micro_work = \"per-rve\" steps every RVE at "
+                             f"a cap, and there is none: no [coupling] strain_rate and {self.cap.source}")
+        return QuasiNewtonUpdate(self.problem, self.mesh, qn, c["micro_steps"] if per_rve else steps,
+                                 c["strain_rate"], c["ramp_steps"], preconditioner=c["preconditioner"],
+                                 moduli=(lam, mu), micro_work=c["micro_work"], cap=self.cap.cap,
+                                 settle_steps=self.micro.chunk, micro_tol=self.micro.tol)
 
     @property
     def qn(self):
@@ -356,7 +371,7 @@ class FE2Run:
         fext = self.problem.external(k)
         if self.in_step is None:
             state.begin_step()
-            upd.start(k, state, fext)
+            upd.start(k, state, fext, self.farm)
             tally, first = checkpoints.StepTally(micro_max=np.zeros(self.mesh.npoints)), 1
         else:  # restored in __init__ (_restore_in_step)
             tally, first, self.in_step = self.in_step.tally, self.in_step.iteration, None
@@ -365,7 +380,7 @@ class FE2Run:
         for it in range(first, m["max_iterations"] + 1):
             self._safe_point(k, it, tally, t0, first)
             F = self._macro_F(k, it)
-            tally.micro += upd.advance(F, self.farm)
+            tally.micro += upd.advance(F, self.farm, tally.micro_max)
             fint = self._internal_force(k, it, F)
             r = fext - fint
             residual = self._residual_ratio(r, fint)
@@ -413,7 +428,8 @@ class FE2Run:
         history = self.qn.history if self.qn is not None else []
         s = self.state
         ck = checkpoints.InStep(step=k, iteration=it, state=s.dr, farm_F=self.farm.F, F_last=s.F_last,
-                                P_last=s.P_last, tally=tally, history=history, cpu=cpu, blobs=blobs)
+                                P_last=s.P_last, tally=tally, history=history, cpu=cpu, blobs=blobs,
+                                tangents=getattr(self.update, "tangents", None))
         with self.res.step() as h5:
             checkpoints.write_in_step(h5, ck)
 
@@ -425,6 +441,8 @@ class FE2Run:
         self.state.dr, self.state.F_last, self.state.P_last = ck.state, ck.F_last, ck.P_last
         if self.qn is not None:
             self.qn.history = list(ck.history)
+        if ck.tangents is not None:  # the load step's preconditioner, from the state it started at
+            self.update.use_tangents(ck.tangents)
         # this rank's CPU seconds before the stop (a rank that did not exist then starts at 0)
         ck.tally.cpu = float(ck.cpu[self.comm.rank]) if self.comm.rank < len(ck.cpu) else 0.0
 

@@ -159,7 +159,7 @@ def penalty_tangent(K, G, links, dX, volume, eps_f, eps_c=0.0):
     n = K.shape[0]
     H, S = link_springs(n // 3, links, dX, eps_f, eps_c)
     R = H[:n, n:] - G  # the grains' force change −R per dF̄ at fixed positions
-    du = -np.linalg.pinv(K + H[:n, :n], rcond=1e-12, hermitian=True) @ R
+    du = -np.linalg.pinv(K + H[:n, :n], rcond=1e-12) @ R
     return (S[:, n:] + S[:, :n] @ du) / volume
 
 
@@ -204,7 +204,7 @@ def exact_tangent(K, G, X, links, volume, frame):
     A = affine_map(X, frame)
     R = K @ A - G  # the forces' change per dF̄ with the bodies held
     KT = K @ T
-    dw = -np.linalg.pinv(T.T @ KT, rcond=1e-10, hermitian=True) @ (T.T @ R)
+    dw = -np.linalg.pinv(T.T @ KT, rcond=1e-10) @ (T.T @ R)
     return A.T @ (R + KT @ dw) / volume
 
 
