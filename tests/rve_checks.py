@@ -71,4 +71,16 @@ def run_under_frame_fix(lmp, rve, tmp_path, steps=50, style="rve/linear", option
         thermo_modify lost error
         run {steps} post no
     """)
-    assert lmp.get_natoms() == rve.natoms
+    # the fix took the builder's frame as it is: its volume is the builder's |V| mapped by F (under S the
+    # volume its surface encloses), and the frame atoms follow the constraint to a small part of a particle
+    from rvelab.library import rve_outputs
+
+    o = rve_outputs(lmp, "D")
+    F = np.array([[0.995, 0.002, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    expected = np.linalg.det(F[:d, :d]) * rve.volume
+    size = float(rve.radii.min()) if rve.radii is not None else 1.0
+    if style == "rve/traction":  # the volume the current frame surface encloses (its atoms move a little)
+        assert o.volume == pytest.approx(expected, rel=1e-3)
+    else:  # det F |V|, with the |V| of the frame file
+        assert o.volume == pytest.approx(expected, rel=1e-12)
+    assert 0 <= o.residual < 0.1 * size

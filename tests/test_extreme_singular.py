@@ -135,23 +135,23 @@ def test_isotropic_det_1e_3_is_accepted_and_meaningless():
 
 
 def test_traction_reports_an_inverted_frame(tmp_path):
-    """Under det F = 1e-3 the S frame turns inside out (enclosed volume < 0); the fix should say so."""
+    """Under det F = 1e-3, allowed by min_det 0, the S frame turns inside out (enclosed volume < 0). The
+    user asked for that F, so the fix does not stop the run: it warns once, naming the RVE, the volume it
+    encloses and det F |V|, and says the stress is not meaningful."""
     log = tmp_path / "log.lammps"
     rve = CrystalRVE(3, "S", penalty=1.0, ftol=1e-6, workdir=tmp_path, extra="min_det 0", log=str(log))
     rve.lmp.command("minimize 0 1e-6 10000 100000")
+    reference = rve.rve.volume
     set_f(rve, ISOTROPIC)
-    refused = None
-    try:
-        rve.lmp.command("minimize 0 1e-6 1000 10000")
-        volume = rve_outputs(rve.lmp, "C").volume  # now: negative, the frame inverted
-    except Exception as exc:  # the wanted behaviour: an error naming the volume
-        refused, volume = str(exc), None
+    rve.lmp.command("minimize 0 1e-6 1000 10000")  # goes on
+    volume = rve_outputs(rve.lmp, "C").volume
     rve.close()
     warned = [line for line in log.read_text().splitlines()
               if line.startswith("WARNING") and "Fix C (rve/traction)" in line]
-    assert volume is not None and volume < 0  # the frame is inverted ...
-    assert refused or warned  # ... and the fix says so
-    assert "encloses volume" in (refused or warned[0])
+    assert volume < 0  # the frame is inverted
+    assert len(warned) == 1, warned  # said once, not every step
+    assert "RVE 1 encloses volume -" in warned[0] and "not meaningful" in warned[0]
+    assert f"det F |V| = {1e-3 * reference:.6g}" in warned[0]
 
 
 def test_uniaxial_det_1e_3_stops_lammps_without_naming_F():

@@ -92,3 +92,26 @@ def test_a_loaded_scene_carries_the_plan_of_its_run():
     assert 100 < plan.particles < 250 and not plan.particles_exact
     assert 0 < plan.seconds < 3600 and 0 < plan.memory < plan.memory_limit
     assert plan.timestep < plan.critical_timestep
+
+
+def test_a_flag_refuses_what_is_not_true_or_false(tmp_path):
+    """The boolean keys' rule refuses 1 and "yes" (TOML's own booleans only), whichever check sees them
+    first; a scene with inertia = 1 is refused naming the key and what it may hold."""
+    from rvelab.fe2.scene import FE2_RULES
+    from rvelab.scene import RULES
+    from rvelab.scene_rules import check_value
+
+    def fail(message):
+        raise SetupError(message)
+
+    for rule, where in ((RULES["constraints"]["inertia"], ("constraints", "inertia")),
+                        (FE2_RULES["coupling"]["measure_floor"], ("coupling", "measure_floor")),
+                        (RULES["potential"]["surface_density"], ("potential", "surface_density"))):
+        for bad in (1, 0, "yes"):
+            with pytest.raises(SetupError, match=rf"\[{where[0]}\] {where[1]}.* must be true or false, got"):
+                check_value(rule, *where, bad, fail)
+        for good in (True, False):
+            check_value(rule, *where, good, fail)
+    text = quick(**{"[constraints]\n": "[constraints]\ninertia = 1\n"})
+    with pytest.raises(SetupError, match=r"\[constraints\] inertia.*true or false, got 1"):
+        load_scene(write(tmp_path, text))

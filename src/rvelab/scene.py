@@ -23,7 +23,7 @@ from rvelab.check import preflight
 from rvelab.errors import SetupError
 from rvelab.fe2.scene import FE2_RULES, FE2_SCHEMA, FE2_SECTIONS
 from rvelab.fe2.scene import check as check_fe2
-from rvelab.scene_rules import (Rule, check_value, choice, count, filename, number, numbers, show, strings,
+from rvelab.scene_rules import (Rule, check_value, choice, count, filename, flag, number, numbers, show, strings,
                                 text)
 from rvelab.schema import REQUIRED
 from rvelab.statistics import DRIFT_MIN_BLOCKS
@@ -220,7 +220,7 @@ RULES = {
         "file": filename(),
         "analytic": choice("sutton-chen", "huang-eam"),
         "parameters": Rule(lambda v: bool(v), "a parameter set of the analytic form (e.g. \"Cu\", \"Al-2d\")"),
-        "surface_density": Rule(lambda v: isinstance(v, bool), "true or false"),
+        "surface_density": flag(),
         "elements": strings(1),
         "coeffs": numbers((2, 3), gt=0),
         "cutoff": number(gt=0),
@@ -232,7 +232,7 @@ RULES = {
         "penalty_P": numbers((1, 2), gt=0, allowed="[eps_f] or [eps_f, eps_c] with numbers > 0"),
         "penalty_S": numbers((1,), gt=0, allowed="[eps_f] with eps_f > 0 (S has no rotation penalty)"),
         "rotate_D": choice("fixed", "macro", "free"),
-        "inertia": Rule(lambda v: True, "true or false"),
+        "inertia": flag(why="the inertia term of the dynamic stress (9.17)"),
         "enforce": choice("penalty", "exact"),
         "counted_once": choice("auto", "on", "off"),
     },

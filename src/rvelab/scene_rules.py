@@ -2,7 +2,7 @@
 
 :class:`Rule` and the rules of each kind of value (:func:`count`,
 :func:`number`, :func:`choice`, :func:`numbers`, :func:`strings`,
-:func:`text`, :func:`filename`): the ranges of :data:`rvelab.scene.RULES` and
+:func:`flag`, :func:`text`, :func:`filename`): the ranges of :data:`rvelab.scene.RULES` and
 :data:`rvelab.fe2.scene.FE2_RULES`; :func:`check_value` applies one. Checked
 without LAMMPS, without building an RVE and without the optional extras; the
 checks that need a scene's files or an estimate are :func:`rvelab.check.preflight`.
@@ -87,6 +87,11 @@ def strings(minimum=1, why=""):
     """A list of at least ``minimum`` non-empty strings."""
     return Rule(lambda v: len(v) >= minimum and all(isinstance(x, str) and x for x in v),
                 f"a list of at least {minimum} non-empty strings", why)
+
+
+def flag(why=""):
+    """true or false (a TOML boolean, not 0, 1 or "yes")."""
+    return Rule(lambda v: isinstance(v, bool), "true or false", why)
 
 
 def text(why=""):

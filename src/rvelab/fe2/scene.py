@@ -5,7 +5,7 @@ micro relaxation ([micro]), the macro problem ([macro]) and the coupling
 scheme ([coupling], optional). Missing optional sections get their defaults.
 """
 
-from rvelab.scene_rules import Rule, choice, count, number, numbers
+from rvelab.scene_rules import choice, count, flag, number, numbers
 from rvelab.schema import REQUIRED
 
 PROBLEMS = ("patch", "square", "biaxial")
@@ -111,7 +111,7 @@ FE2_RULES = {
         "ramp_steps": count(1),
         "anderson_depth": count(0),
         "strain_rate": number(ge=0, why="the largest change of an RVE's F per micro step; 0: micro_steps alone"),
-        "measure_floor": Rule(lambda v: True, "true or false"),
+        "measure_floor": flag(why="relax every RVE alone after each load step's change of F"),
         "preconditioner": choice(*PRECONDITIONERS),
         "micro_work": choice(*MICRO_WORK),
     },
