@@ -388,20 +388,25 @@ class RVEFarm:
         self.F = F.copy()
         return int(sum(n * len(grp) for n, grp in zip(per_instance, self.groups)))
 
-    def relax(self):
-        """Relax every RVE until E_kin / E_kin,max <= tol (per RVE) or max_steps.
+    def relax(self, tol=None, max_steps=None, only=None, threshold=0.0):
+        """Relax every RVE (or those of the mask ``only``) until E_kin / E_kin,max <= ``tol`` (per RVE,
+        default [micro] tol) or E_kin <= ``threshold`` (an energy), or ``max_steps`` (default [micro]
+        max_steps).
 
         Returns (micro steps done, all RVEs converged). An instance stops as soon
         as all its RVEs have converged; an RVE at rest from the start (nothing to
-        relax, E_kin,max at round-off level) counts as converged.
+        relax, E_kin,max at round-off level) counts as converged, and so does one
+        outside ``only``.
         """
         m = self.micro
+        tol = m.tol if tol is None else float(tol)
+        max_steps = m.max_steps if max_steps is None else int(max_steps)
         kmax = np.zeros(self.count)
-        done = np.zeros(self.count, dtype=bool)
+        done = np.zeros(self.count, dtype=bool) if only is None else ~np.asarray(only, dtype=bool)
         #: steps each RVE took to converge in the last relaxation (max_steps if it did not)
-        self.relax_steps = np.full(self.count, m.max_steps)
+        self.relax_steps = np.where(done, 0, max_steps)
         steps_total, n = 0, 0
-        while n < m.max_steps:
+        while n < max_steps and not done.all():
             for g in self.instances:
                 if not done[self.groups[g]].all():
                     self._run(g, m.chunk)
@@ -414,12 +419,12 @@ class RVEFarm:
             kmax = np.maximum(kmax, ke)
             resting = 1e-24 * self.natoms
             # an instance runs on until all its RVEs have converged
-            now = active & ~done & ((ke <= m.tol * kmax) | (kmax <= resting))
+            now = active & ~done & ((ke <= tol * kmax) | (kmax <= resting) | (ke <= threshold))
             self.relax_steps[now] = n
             done |= now
             if done.all():
                 return steps_total, True
-        return steps_total, False
+        return steps_total, bool(done.all())
 
     def step_report(self, snapshots):
         """The :class:`FarmReport` of the current state, with the positions of the RVEs ``snapshots``."""

@@ -107,22 +107,22 @@ class QuasiNewtonUpdate:
         (the RVEs' contact tangents at the start of every load step, :mod:`rvelab.fe2.tangent_stiffness`)
     moduli : (λ, μ) of the reference's probes, whose isotropic tangent regularises the contact tangents
     micro_work : ``uniform`` (every RVE steps as far as the one that moves most) or ``per-rve`` (every
-        RVE as far as its own F moves at the cap, and those still settling a few more)
+        RVE as far as its own F moves at the cap, then those that moved relaxed to ``settle_tol``)
     cap : the cap of ``per-rve`` without a ``strain_rate`` (the path floor's, :mod:`rvelab.fe2.path_floor`)
-    settle_steps : steps an RVE gets under ``per-rve`` while its kinetic energy is above ``micro_tol``
-        of the largest in the load step
+    settle_tol : under ``per-rve``, after its ramp an RVE that moved (or still settles) relaxes until its
+        kinetic energy is at most this part of the largest any RVE had in the load step (0: no settling)
     micro_tol : the micro tolerance ([micro] tol)
     """
 
     micro_check = True
 
     def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps, preconditioner="elastic",
-                 moduli=None, micro_work="uniform", cap=None, settle_steps=50, micro_tol=1e-4):
+                 moduli=None, micro_work="uniform", cap=None, settle_tol=1e-2, micro_tol=1e-4):
         self.problem, self.mesh, self.qn = problem, mesh, qn
         self.micro_steps, self.strain_rate, self.ramp_steps = int(micro_steps), float(strain_rate), int(ramp_steps)
         self.preconditioner, self.moduli = preconditioner, moduli
         self.micro_work, self.cap = micro_work, cap
-        self.settle_steps = -(-int(settle_steps) // self.ramp_steps) * self.ramp_steps
+        self.settle_tol = float(settle_tol)
         self.micro_tol = float(micro_tol)
         self.tangents = None  # (npoints, 4, 4) the contact tangents of this load step (checkpointed)
 
@@ -146,7 +146,12 @@ class QuasiNewtonUpdate:
     def advance(self, F, farm, micro_max):
         """Ramp the RVEs of ``farm`` to ``F``, no faster than the cap; returns the micro steps done."""
         if self.micro_work == "per-rve":
-            return farm.ramp_each(F, self.steps_per_rve(F, farm, micro_max), self.ramp_steps)
+            steps, settle = self.steps_per_rve(F, farm, micro_max)
+            done = farm.ramp_each(F, steps, self.ramp_steps)
+            if self.settle_tol > 0 and settle.any():  # what its equilibrium needs after the ramp
+                top = max(float(np.max(micro_max, initial=0.0)), float(farm.kinetic_energies().max()))
+                done += farm.relax(tol=0.0, only=settle, threshold=self.settle_tol * top)[0]
+            return done
         steps = self.micro_steps
         if self.strain_rate > 0:  # no RVE's F moves faster than this per micro step
             change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).max()
@@ -154,17 +159,18 @@ class QuasiNewtonUpdate:
         return farm.ramp_to(F, steps, self.ramp_steps)
 
     def steps_per_rve(self, F, farm, micro_max):
-        """Every RVE's steps (npoints,) under ``per-rve``: its own largest change of F at the cap (whole
-        ramps), at least ``micro_steps`` if it moves, and ``settle_steps`` while it is still settling."""
+        """Under ``per-rve``: every RVE's ramp steps (npoints,), its own largest change of F at the cap
+        (whole ramps, at least ``micro_steps`` if it moves), and which RVEs then settle (mask): those
+        that moved and those still above ``micro_tol`` of the load step's largest kinetic energy."""
         cap = self.strain_rate if self.strain_rate > 0 else self.cap
         change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).reshape(len(F), -1).max(axis=1)
         steps = np.ceil(change / cap / self.ramp_steps).astype(int) * self.ramp_steps
         steps = np.where(change > 0, np.maximum(steps, self.micro_steps), 0)
+        settle = change > 0
         top = float(np.max(micro_max, initial=0.0))
         if top > 0:
-            settling = farm.kinetic_energies() > self.micro_tol * top
-            steps = np.where(settling, np.maximum(steps, self.settle_steps), steps)
-        return steps
+            settle |= farm.kinetic_energies() > self.micro_tol * top
+        return steps, settle
 
     def measure(self, k, it, state, residual, residual_ratio):
         """(True, the residual ratio): the residual alone decides."""

@@ -241,7 +241,7 @@ class FE2Run:
         return QuasiNewtonUpdate(self.problem, self.mesh, qn, c["micro_steps"] if per_rve else steps,
                                  c["strain_rate"], c["ramp_steps"], preconditioner=c["preconditioner"],
                                  moduli=(lam, mu), micro_work=c["micro_work"], cap=self.cap.cap,
-                                 settle_steps=self.micro.chunk, micro_tol=self.micro.tol)
+                                 settle_tol=c["settle_tol"], micro_tol=self.micro.tol)
 
     @property
     def qn(self):
