@@ -61,7 +61,7 @@ def same_results(a, b, groups):
             assert set(ha[c]) == set(hb[c]), c
             for name, x in ha[c].items():
                 if isinstance(x, h5py.Dataset) and name not in ("wall_time", "rank_cpu_time"):
-                    assert np.array_equal(x[()], hb[c][name][()]), (c, name)
+                    assert np.array_equal(x[()], hb[c][name][()], equal_nan=True), (c, name)
 
 
 @pytest.fixture(scope="module")

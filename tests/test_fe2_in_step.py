@@ -105,11 +105,10 @@ def test_a_signal_to_one_rank_stops_both_at_the_same_iteration(tmp_path):
 
 
 def test_deferred_interrupts_record_the_first_signal_and_stop_at_the_second():
-    from rvelab import lifecycle
-    from rvelab.lifecycle import check_interrupt, deferred_interrupts, interrupt_pending
+    from rvelab.signals import check_interrupt, deferred_interrupts, handled, interrupt_pending
 
-    previous = signal.signal(signal.SIGTERM, lifecycle._raise_interrupt)
-    try:
+    previous = signal.getsignal(signal.SIGTERM)
+    with handled():
         with deferred_interrupts():
             os.kill(os.getpid(), signal.SIGTERM)
             assert interrupt_pending()
@@ -118,9 +117,7 @@ def test_deferred_interrupts_record_the_first_signal_and_stop_at_the_second():
                 os.kill(os.getpid(), signal.SIGTERM)
         with pytest.raises(KeyboardInterrupt):  # outside, the recorded signal is honoured
             check_interrupt()
-    finally:
-        lifecycle._signalled.clear()
-        signal.signal(signal.SIGTERM, previous)
+    assert not interrupt_pending() and signal.getsignal(signal.SIGTERM) is previous  # all as before
 
 
 def test_a_restart_written_before_the_restored_instance_ran_keeps_its_contact_history(tmp_path):

@@ -18,8 +18,9 @@ import time
 import numpy as np
 
 from rvelab.errors import SetupError
-from rvelab.lifecycle import (STRESS_UNIT, Progress, check_interrupt, record_resumed_scene, result_attributes,
+from rvelab.lifecycle import (STRESS_UNIT, Progress, record_resumed_scene, result_attributes,
                               run_lifecycle)
+from rvelab.signals import check_interrupt
 from rvelab.load_steps import check_finite, load_step
 from rvelab.loadpath import build_path
 from rvelab.loadpath import check_increments as path_increments

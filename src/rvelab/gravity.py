@@ -25,7 +25,8 @@ import numpy as np
 
 from rvelab.engine import gather_by_id
 from rvelab.errors import SetupError
-from rvelab.lifecycle import Progress, check_interrupt, record_resumed_scene, result_attributes, run_lifecycle
+from rvelab.lifecycle import Progress, record_resumed_scene, result_attributes, run_lifecycle
+from rvelab.signals import check_interrupt
 from rvelab.results import ResultFile
 
 GROUP = "stages"

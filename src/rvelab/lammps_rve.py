@@ -37,7 +37,7 @@ import numpy as np
 
 from rvelab.engine import OwnsLammps, commands, gather_by_id, lammps_instance, scatter_by_id
 from rvelab.errors import SetupError, StabilityError
-from rvelab.lifecycle import check_interrupt
+from rvelab.signals import check_interrupt
 from rvelab.library import min_det, output_array, penalty_modes, rve_count, set_F
 from rvelab.outputs import RVEOutputs
 
@@ -284,7 +284,7 @@ class LammpsRVE(OwnsLammps):
         """Run LAMMPS commands on the instance (the results become stale).
 
         A safe point of a run: a signal received earlier is honoured here
-        (:func:`rvelab.lifecycle.check_interrupt`).
+        (:func:`rvelab.signals.check_interrupt`).
         """
         check_interrupt()
         self._results = None

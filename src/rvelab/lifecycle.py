@@ -28,14 +28,16 @@ frame around its work:
 
 import contextlib
 import importlib.metadata as md
-import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import rvelab
+from rvelab import signals
 from rvelab.errors import RVEError, SetupError
 from rvelab.output_lock import OutputLock
+# the signal state lives on the ground floor (rvelab.signals); these names stay importable from here
+from rvelab.signals import check_interrupt, deferred_interrupts, interrupt_pending  # noqa: F401
 from rvelab.resume_check import check_resume, scene_hash
 
 #: the pressure unit of each LAMMPS unit style, as stored with the stresses
@@ -89,41 +91,6 @@ def _numeric_versions():
     return versions
 
 
-_signalled = []  # signals received since the run began and not yet honoured
-_deferring = []  # non-empty: the run stops at its own safe points (deferred_interrupts)
-
-
-def _raise_interrupt(signum, frame):
-    _signalled.append(signum)
-    if _deferring and len(_signalled) == 1:  # the run will stop at its next safe point
-        return
-    raise KeyboardInterrupt
-
-
-def check_interrupt():
-    """Honour a signal that arrived earlier but whose KeyboardInterrupt was swallowed
-    (not while interrupts are deferred: the run polls :func:`interrupt_pending` then)."""
-    if _signalled and not _deferring:
-        raise KeyboardInterrupt
-
-
-def interrupt_pending():
-    """A SIGTERM or Ctrl-C has arrived and the run has not stopped yet."""
-    return bool(_signalled)
-
-
-@contextlib.contextmanager
-def deferred_interrupts():
-    """Within: the first SIGTERM or Ctrl-C is only recorded, and the run stops where it
-    polls :func:`interrupt_pending` (after saving what it has, e.g. the state inside an FE²
-    load step); a second signal stops it at once."""
-    _deferring.append(True)
-    try:
-        yield
-    finally:
-        _deferring.pop()
-
-
 @contextlib.contextmanager
 def run_lifecycle(scene, out, resume=False, rank=0, barrier=None, allow_changes=False):
     """Own the output, prepare the run's paths and stop it cleanly on SIGTERM or Ctrl-C; yields :class:`RunPaths`.
@@ -135,33 +102,29 @@ def run_lifecycle(scene, out, resume=False, rank=0, barrier=None, allow_changes=
     out = Path(out)
     paths = RunPaths(out=out, work=out.with_suffix(".work"))
     lock = OutputLock(out)
-    previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGTERM, signal.SIGINT)}
-    _signalled.clear()
-    try:
-        if rank == 0:
-            _make_folder(out.parent)
-            lock.acquire()
-            if resume:
-                paths.allowed = _check_resumable(scene, out, allow_changes)
-            _make_folder(paths.work)
-        if barrier is not None:
-            barrier()
-        yield paths
-    except KeyboardInterrupt:
-        raise _interrupted(scene, out) from None
-    except Exception as err:
-        if _signalled:  # the signal's KeyboardInterrupt came wrapped (e.g. ctypes.ArgumentError)
+    with signals.handled():
+        try:
+            if rank == 0:
+                _make_folder(out.parent)
+                lock.acquire()
+                if resume:
+                    paths.allowed = _check_resumable(scene, out, allow_changes)
+                _make_folder(paths.work)
+            if barrier is not None:
+                barrier()
+            yield paths
+        except KeyboardInterrupt:
             raise _interrupted(scene, out) from None
-        if isinstance(err, OSError):
-            where = err.filename or out
-            raise RVEError(f"scene {scene.name}: {where}: {err.strerror or err}; the load steps completed "
-                           f"before are in {out}") from None
-        raise
-    finally:
-        lock.release()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        _signalled.clear()
+        except Exception as err:
+            if signals.interrupt_pending():  # the signal's KeyboardInterrupt came wrapped (ctypes.ArgumentError)
+                raise _interrupted(scene, out) from None
+            if isinstance(err, OSError):
+                where = err.filename or out
+                raise RVEError(f"scene {scene.name}: {where}: {err.strerror or err}; the load steps completed "
+                               f"before are in {out}") from None
+            raise
+        finally:
+            lock.release()
 
 
 def _interrupted(scene, out):

@@ -47,8 +47,8 @@ from rvelab.fe2.quasi_newton import QuasiNewton, elastic_stiffness, moduli_from_
 from rvelab.fe2.scene import micro_steps
 from rvelab.fe2.step_record import GROUP, StepWork, step_line, step_record
 from rvelab.fe2.tangent import ContactLaw
-from rvelab.lifecycle import (Interrupted, deferred_interrupts, interrupt_pending, record_resumed_scene,
-                              result_attributes, run_lifecycle)
+from rvelab.lifecycle import Interrupted, record_resumed_scene, result_attributes, run_lifecycle
+from rvelab.signals import deferred_interrupts, interrupt_pending
 
 
 def micro_settings(scene, mean_radius):
