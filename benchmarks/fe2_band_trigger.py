@@ -63,7 +63,8 @@ def case_scene(directory, angle, args):
               "macro.nx": args.nx, "macro.ny": args.ny, "coupling.measure_floor": False,
               "macro.load_steps": steps, "macro.displacement": macro["displacement"] * steps / macro["load_steps"],
               "macro.weak_band": [] if angle is None else [*band[:3], args.half_width],
-              "micro.weak_friction_angle": 0.0 if angle is None else float(angle)}
+              "micro.weak_friction_angle": 0.0 if angle is None else float(angle),
+              **{k: tomllib.loads(f"v = {v}")["v"] for k, v in (kv.split("=", 1) for kv in args.set)}}
     path = Path(directory) / f"band-{name}.toml"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(set_keys(text, values, str(SCENE)))
@@ -182,8 +183,12 @@ def main():
     from rvelab.thesis.stored import write_digest
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--angles", type=float, nargs="+", default=[29.0, 27.0, 24.0],
-                    help="friction angles (deg) of the trigger's elements; a case without a trigger runs first")
+    ap.add_argument("--angles", type=float, nargs="*", default=[29.0, 27.0, 24.0],
+                    help="friction angles (deg) of the trigger's elements; a case without a trigger runs first "
+                         "(none given: that case alone)")
+    ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="a change of every case's scene (another coupling scheme, say: give it its own "
+                         "--results, --digests, --summary and --png)")
     ap.add_argument("--no-baseline", action="store_true",
                     help="leave out the case without a trigger (e.g. when another process runs it)")
     ap.add_argument("--particles", type=int, default=60)

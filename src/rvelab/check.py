@@ -20,7 +20,8 @@ import math
 
 from rvelab.errors import SetupError
 from rvelab.preflight.estimate import atomistic_cost, granular_cost
-from rvelab.preflight.limits import check_limits, clock, cores
+from rvelab.durations import rough as clock
+from rvelab.preflight.limits import check_limits, cores
 from rvelab.preflight.plan import Plan, fe2_plan, path_plan, rve_plan
 from rvelab.preflight.timestep_checks import check_scene_penalties, check_scene_timestep
 

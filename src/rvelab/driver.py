@@ -22,7 +22,7 @@ from rvelab.lifecycle import (STRESS_UNIT, Progress, record_resumed_scene, resul
                               run_lifecycle)
 from rvelab.signals import check_interrupt
 from rvelab.load_steps import check_finite, load_step
-from rvelab.loadpath import build_path
+from rvelab.loadpath import path_from_rest
 from rvelab.loadpath import check_increments as path_increments
 from rvelab.notices import Notices
 from rvelab.results import ResultFile
@@ -41,7 +41,7 @@ def run_scene(scene, out, resume=False, progress=print, allow_changes=False):
     with run_lifecycle(scene, out, resume, allow_changes=allow_changes) as paths:
         work = paths.work
         data, frame, dim = prepare_rve(scene, work, resume)
-        path = np.concatenate([np.eye(3)[None], build_path(scene["load"], dim, scene.path, scene.resolve)])
+        path = path_from_rest(scene["load"], dim, scene.path, scene.resolve)
         check_increments(scene, path)
         units = scene["scene"]["units"]
         attrs = result_attributes(scene, units=units, stress_unit=STRESS_UNIT.get(units, units),

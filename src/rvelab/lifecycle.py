@@ -34,6 +34,7 @@ from pathlib import Path
 
 import rvelab
 from rvelab import signals
+from rvelab.durations import minutes_seconds
 from rvelab.errors import RVEError, SetupError
 from rvelab.output_lock import OutputLock
 # the signal state lives on the ground floor (rvelab.signals); these names stay importable from here
@@ -171,12 +172,6 @@ def record_resumed_scene(res, scene, paths):
                    "rvelab_version": rvelab.__version__, "scene_history": json.dumps(history)})
 
 
-def clock(seconds):
-    """``12m05s``."""
-    m, s = divmod(int(seconds), 60)
-    return f"{m}m{s:02d}s"
-
-
 class Progress:
     """Progress lines of a run, with an estimate of the time left; silent off rank 0."""
 
@@ -192,7 +187,7 @@ class Progress:
     def eta(self, k, total):
         """Estimated time left after finishing step ``k`` of ``total`` (0-based), as ``12m05s``."""
         elapsed = time.perf_counter() - self._t0
-        return clock(elapsed / (k + 1 - self._first) * (total - k - 1))
+        return minutes_seconds(elapsed / (k + 1 - self._first) * (total - k - 1))
 
     def __call__(self, line):
         self.say(line)

@@ -45,6 +45,11 @@ def count_steps(load, scene_path="<scene>", resolve=Path):
     return load["compression_steps"] + load["shear_steps"]
 
 
+def path_from_rest(load, dimension, scene_path="<scene>", resolve=Path):
+    """(n + 1, 3, 3): F = 1 (load step 0, the relaxed start), then :func:`build_path`'s n load steps."""
+    return np.concatenate([np.eye(3)[None], build_path(load, dimension, scene_path, resolve)])
+
+
 def build_path(load, dimension, scene_path="<scene>", resolve=Path):
     """(n, 3, 3) deformation gradients of the ``[load]`` section of a scene."""
     try:

@@ -8,6 +8,7 @@ messages name the keys that set the size and say how to proceed.
 import math
 import os
 
+from rvelab.durations import rough as clock
 from rvelab.preflight.estimate import MEMORY_PER_LOAD_STEP
 
 #: the default run-time limit, hours ([scene] max_hours)
@@ -99,14 +100,3 @@ def _cost_words(scene, plan):
     return (f"{len(plan.constraints)} constraints x {plan.load_steps} load steps x "
             f"{plan.steps_per_load_step} steps x {plan.particles} particles"
             + (f" + {clock(plan.build_seconds)} to build the RVE" if plan.build_seconds else ""))
-
-
-def clock(seconds):
-    """``40 s``, ``12 min``, ``3.5 h``, ``12 days``."""
-    if seconds < 120:
-        return f"{seconds:.0f} s"
-    if seconds < 7200:
-        return f"{seconds / 60:.0f} min"
-    if seconds < 3 * 86400:
-        return f"{seconds / 3600:.1f} h"
-    return f"{seconds / 86400:.3g} days"

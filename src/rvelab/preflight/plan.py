@@ -162,10 +162,10 @@ def _check_cell(b, fail):
 # -- the load path ---------------------------------------------------------------------------------
 def path_plan(scene, plan, fail):
     """Build the load path and hold each step to the stretch limit; its stretches and its words into ``plan``."""
-    from rvelab.loadpath import build_path, check_increments
+    from rvelab.loadpath import check_increments, path_from_rest
 
     load = scene["load"]
-    path = np.concatenate([np.eye(3)[None], build_path(load, plan.dimension, scene.path, scene.resolve)])
+    path = path_from_rest(load, plan.dimension, scene.path, scene.resolve)
     plan.stretch = check_increments(path, load, scene.path, scene.resolve)
     plan.path = _describe_path(load, path, plan.dimension)
 

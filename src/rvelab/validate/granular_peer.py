@@ -48,7 +48,7 @@ import numpy as np
 
 from rvelab.engine import OwnsLammps, commands, lammps_instance
 from rvelab.errors import ContactLossWarning
-from rvelab.loadpath import build_path
+from rvelab.loadpath import path_from_rest
 from rvelab.outputs import stress_from_pressure
 from rvelab.relax import FIX as RELAX_FIX
 from rvelab.relax import QuasiStatic
@@ -295,7 +295,7 @@ def rve_side(scene, packing, rve, work):
     from rvelab.load_steps import load_step
     from rvelab.scene_rve import scene_rve
 
-    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
+    path = path_from_rest(scene["load"], 3)
     out = {"path": path}
     t0 = time.perf_counter()
     sim = scene_rve(scene, "P", work / "rve.data", work / "rve.frame", work)
@@ -326,7 +326,7 @@ def rve_side(scene, packing, rve, work):
 
 def box_side(scene, packing, work):
     """The peer along the scene's path: the packing's periodic box under fix deform."""
-    path = np.concatenate([np.eye(3)[None], build_path(scene["load"], 3)])
+    path = path_from_rest(scene["load"], 3)
     out = {}
     t0 = time.perf_counter()
     box_sigma, box_steps = [], []
