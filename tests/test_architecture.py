@@ -131,3 +131,12 @@ def test_fe2_layers_point_one_way():
     run_refs = [n.lineno for n in ast.walk(tree) if isinstance(n, ast.Attribute) and n.attr == "run"
                 and isinstance(n.value, ast.Name) and n.value.id == "self"]
     assert run_refs == [], f"macro_update.py reaches into the run at lines {run_refs}"
+
+
+def test_the_run_lifecycle_takes_its_scene_from_the_caller_and_the_rve_only_the_signal_state():
+    """lifecycle and resume_check work on the validated scene they are given (no import of rvelab.scene);
+    LammpsRVE polls the ground-floor signal state (rvelab.signals), not the run's lifecycle."""
+    graph, _ = import_graph()
+    assert "rvelab.scene" not in graph["rvelab.lifecycle"] and "rvelab.scene" not in graph["rvelab.resume_check"]
+    assert "rvelab.lifecycle" not in reachable(graph, "rvelab.lammps_rve")
+    assert graph["rvelab.signals"] == set()  # the ground floor imports nothing of rvelab

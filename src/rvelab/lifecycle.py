@@ -62,10 +62,8 @@ def result_attributes(scene, **extra):
     """The file attributes of a run of ``scene``: its name, text and kind, the versions, and ``extra``."""
     import h5py
 
-    from rvelab.scene import DEFAULT_ENFORCE
-
     attrs = {"scene_name": scene.name, "scene": scene.text, "scene_sha256": scene_hash(scene.text),
-             "kind": scene.kind, "enforce_default": DEFAULT_ENFORCE,
+             "kind": scene.kind, "enforce_default": scene.enforce_default,
              "rvelab_version": rvelab.__version__, "lammps_version": md.version("lammps"),
              "h5py_version": h5py.__version__, **_numeric_versions()}
     attrs.update(extra)

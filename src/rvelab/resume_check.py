@@ -78,8 +78,6 @@ def check_resume(scene, attrs, rows, allow_changes=False, started=None):
     its groups completed, ``started`` the groups with a completed step (None:
     every group). Returns the differences that were allowed.
     """
-    from rvelab.scene import validate
-
     text = attrs.get("scene")
     if not isinstance(text, str) or not text:
         raise SetupError(f"--resume: the result file records no scene; it was not written by 'rvelab run' "
@@ -88,7 +86,7 @@ def check_resume(scene, attrs, rows, allow_changes=False, started=None):
         raw = tomllib.loads(text)
         if isinstance(raw.get("constraints"), dict):
             raw["constraints"].setdefault("enforce", str(attrs.get("enforce_default", "penalty")))
-        old = validate(raw, scene.path, text)
+        old = scene.stored(raw, text)
     except (SetupError, tomllib.TOMLDecodeError) as err:
         raise SetupError(f"--resume: the scene stored in the result file is not valid today ({err}); "
                          f"start the run anew") from None

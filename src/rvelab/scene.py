@@ -343,6 +343,14 @@ class Scene:
         p = Path(relative)
         return p if p.is_absolute() else self.path.parent / p
 
+    #: the constraints' enforcement of a scene that gives none (recorded in every result file)
+    enforce_default = DEFAULT_ENFORCE
+
+    def stored(self, raw, text):
+        """The scene a result file stores (``raw``, parsed from ``text``), validated by today's rules under
+        this scene's path: what a resume compares this scene with."""
+        return validate(raw, self.path, text)
+
 
 def _fail(path, msg):
     raise SetupError(f"scene {path}: {msg}")
