@@ -18,17 +18,13 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-COMPONENTS = [(0, 0), (0, 1), (1, 0), (1, 1)]
 
 
 def main():
-    from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
-
     from rvelab.fe2 import microstructure, tangent
     from rvelab.fe2.comm import SerialComm
-    from rvelab.fe2.farm import CONTACTS, FIX, RVEFarm
+    from rvelab.fe2.farm import RVEFarm
     from rvelab.fe2.solver import micro_settings
-    from rvelab.library import penalty_modes
     from rvelab.scene import load_scene
     from rvelab.scene_rve import build_rve
     from rvelab.scene_text import set_keys
@@ -55,33 +51,19 @@ def main():
             farm.set_F(np.tile(np.eye(3), (9, 1, 1)))
             farm.relax()
             C = farm.contact_tangents()[0]
-            inst = farm.instances[0]
-            data = np.asarray(inst.lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 9)
-            first = (data[:, 7] - 1) // ref.rve.natoms == 0
-            a, b = data[first, 7].astype(int) - 1, data[first, 8].astype(int) - 1
-            contacts = tangent.Contacts(a=a, b=b, normal=data[first, :2], fn=data[first, 3], ft=data[first, 4],
-                                        point=data[first, 5:7])
-            x = farm.positions([0])[0]
-            _, eps_f, eps_c = penalty_modes(inst.lmp, FIX)
-            K, G = tangent.stiffness(x, contacts, micro.law, remap=False)
-            no_remap = tangent.penalty_tangent(K, G, farm.links, farm.link_vectors, farm.volume, eps_f, eps_c or 0.0)
+            islands, eps = farm.contact_state(0)
+            contacts, x = islands[0]
+            no_remap = tangent.penalty_tangent(*tangent.stiffness(x, contacts, micro.law, remap=False), farm.links,
+                                               farm.link_vectors, farm.volume, *eps)
             affine = tangent.affine_tangent(x, contacts, micro.law, farm.volume)
-            F = np.tile(np.eye(3), (9, 1, 1))
-            for c, (i, j) in enumerate(COMPONENTS):
-                F[1 + 2 * c, i, j] += h
-                F[2 + 2 * c, i, j] -= h
-            farm.set_F(F)
+            farm.set_F(tangent.central_difference_F(h))
             farm.relax()
             P = farm.first_piola()
-            inst.run(0)
-            farm.started.discard(0)
-            data = np.asarray(inst.lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 9)
-            slide = np.abs(data[:, 4]) >= tangent.SLIDING * micro.law.mu * data[:, 3]
-            isl = (data[:, 7].astype(int) - 1) // ref.rve.natoms
-            sliding = int(max(np.sum(slide & (isl == k)) for k in range(1, 9)))
+            after, _ = farm.contact_state(0)
+            sliding = int(max(tangent.sliding(c, micro.law).sum() for c, _ in after[1:]))
         finally:
             farm.close()
-        fd = np.stack([(P[1 + 2 * c] - P[2 + 2 * c])[:2, :2].ravel() / (2 * h) for c in range(4)], axis=1)
+        fd = tangent.central_difference(P, h)
         scale = np.abs(fd).max()
         rows.append((h, len(contacts.a), sliding, np.abs(C - fd).max() / scale, np.abs(no_remap - fd).max() / scale,
                      affine[0, 0] / fd[0, 0], affine[1, 1] / fd[1, 1], affine[3, 3] / fd[3, 3]))

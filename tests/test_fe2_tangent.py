@@ -10,7 +10,6 @@ from rvelab.scene import load_scene
 from rvelab.scene_text import set_keys
 
 THESIS = Path(__file__).resolve().parents[1] / "inputs" / "scenes" / "thesis"
-COMPONENTS = [(0, 0), (0, 1), (1, 0), (1, 1)]  # the order of C's rows and columns
 
 
 @pytest.fixture(scope="module")
@@ -32,9 +31,10 @@ def jammed(tmp_path_factory):
 
 
 def central_differences(ref, micro, work, h, prefix):
-    """(C from the contact network at rest, dP̄/dF̄ by central differences ±h, the farm's first RVE's
-    contacts and positions): nine RVEs relaxed at F = 1 (a new instance has no contact history yet),
-    the contact tangent read, then eight of them relaxed again under F = 1 ± h in each component."""
+    """(C from the contact network at rest, dP̄/dF̄ by central differences ±h): nine RVEs relaxed at F = 1
+    (a new instance has no contact history yet), the contact tangent read, then eight of them relaxed
+    again under F = 1 ± h in each component."""
+    from rvelab.fe2 import tangent
     from rvelab.fe2.comm import SerialComm
     from rvelab.fe2.farm import RVEFarm
 
@@ -44,17 +44,12 @@ def central_differences(ref, micro, work, h, prefix):
         farm.set_F(np.tile(np.eye(3), (9, 1, 1)))
         farm.relax()
         C = farm.contact_tangents()
-        F = np.tile(np.eye(3), (9, 1, 1))
-        for c, (i, j) in enumerate(COMPONENTS):
-            F[1 + 2 * c, i, j] += h
-            F[2 + 2 * c, i, j] -= h
-        farm.set_F(F)
+        farm.set_F(tangent.central_difference_F(h))
         farm.relax()
         P = farm.first_piola()
     finally:
         farm.close()
-    fd = np.stack([(P[1 + 2 * c] - P[2 + 2 * c])[:2, :2].ravel() / (2 * h) for c in range(4)], axis=1)
-    return C, fd
+    return C, tangent.central_difference(P, h)
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +84,7 @@ def test_what_the_tangent_needs_to_be_right(jammed, at_rest):
     try:
         farm.set_F(np.eye(3)[None])
         farm.relax()
-        contacts, x, eps = contact_rows(farm)
+        [(contacts, x)], eps = farm.contact_state(0)
     finally:
         farm.close()
     K, G = tangent.stiffness(x, contacts, micro.law, remap=False)
@@ -99,23 +94,6 @@ def test_what_the_tangent_needs_to_be_right(jammed, at_rest):
     affine = tangent.affine_tangent(x, contacts, micro.law, farm.volume)
     assert affine[0, 0] > 1.5 * fd[0, 0] and affine[3, 3] > 1.5 * fd[3, 3]
     assert affine[1, 1] > 4 * fd[1, 1]
-
-
-def contact_rows(farm):
-    """(contacts, positions, (eps_f, eps_c)) of the one RVE of ``farm`` (one instance, one island)."""
-    from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
-
-    from rvelab.fe2 import tangent
-    from rvelab.fe2.farm import CONTACTS, FIX
-    from rvelab.library import penalty_modes
-
-    rve = farm.instances[0]
-    rve.run(0)
-    rows = np.asarray(rve.lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY)).reshape(-1, 9)
-    _, eps_f, eps_c = penalty_modes(rve.lmp, FIX)
-    a, b = rows[:, 7].astype(int) - 1, rows[:, 8].astype(int) - 1
-    contacts = tangent.Contacts(a=a, b=b, normal=rows[:, :2], fn=rows[:, 3], ft=rows[:, 4], point=rows[:, 5:7])
-    return contacts, farm.positions([0])[0], (eps_f, eps_c or 0.0)
 
 
 def test_a_sliding_contact_keeps_only_its_normal_stiffness_and_follows_the_cone():

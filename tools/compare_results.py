@@ -40,24 +40,16 @@ def same(a, b):
 def compare(before, after):
     differ, added = [], []
     with h5py.File(before, "r") as f, h5py.File(after, "r") as g:
-        d1, d2 = items(f), items(g)
-        for name, value in d1.items():
-            if name.split("/")[-1] in SKIP_DATASETS:
-                continue
-            if name not in d2:
-                differ.append(f"dataset {name}: missing")
-            elif not same(value, d2[name]):
-                differ.append(f"dataset {name}: differs")
-        added += [f"dataset {n}" for n in d2 if n not in d1]
-        a1, a2 = attributes(f), attributes(g)
-        for key, value in a1.items():
-            if skipped_attribute(key[1]):
-                continue
-            if key not in a2:
-                differ.append(f"attribute {key}: missing")
-            elif not same(value, a2[key]):
-                differ.append(f"attribute {key}: differs")
-        added += [f"attribute {k}" for k in a2 if k not in a1]
+        for what, old, new, skip in (("dataset", items(f), items(g), lambda n: n.split("/")[-1] in SKIP_DATASETS),
+                                     ("attribute", attributes(f), attributes(g), lambda k: skipped_attribute(k[1]))):
+            for name, value in old.items():
+                if skip(name):
+                    continue
+                if name not in new:
+                    differ.append(f"{what} {name}: missing")
+                elif not same(value, new[name]):
+                    differ.append(f"{what} {name}: differs")
+            added += [f"{what} {n}" for n in new if n not in old]
     return differ, added
 
 

@@ -274,45 +274,50 @@ class RVEFarm:
 
     def contact_tangents(self):
         """dP̄/dF̄ (K, 4, 4) of every RVE at its current state from its contact network, the frame's
-        penalty links included (:func:`rvelab.fe2.tangent.penalty_tangent`), on all ranks.
-
-        Each instance first evaluates its forces at the current state (``run 0``, a setup, which
-        changes no contact history) for its contact rows; its next run is a full setup again.
-        """
-        from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
-
+        penalty links included (:func:`rvelab.fe2.tangent.penalty_tangent`), on all ranks."""
         mine = {}
-        for g, rve in self.instances.items():
+        for g in self.instances:
             law = self.micro.weak_law if self.classes[self.groups[g][0]] else self.micro.law
             if law is None:
                 raise SetupError("fe2 farm: the contact tangent needs the thesis's law (pair rve/ellipse with "
                                  "measure depth, [contact] model = \"ellipse\", measure = \"depth\")")
-            rve.run(0)
-            self.started.discard(g)
-            lmp = rve.lmp
-            rows = np.asarray(lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY),
-                              dtype=float).reshape(-1, 9)
-            _, eps_f, eps_c = penalty_modes(lmp, FIX)
-            n = lmp.extract_setting("nlocal")
-            tags = np.asarray(lmp.numpy.extract_atom("id"))[:n] - 1
-            x = np.empty((len(self.groups[g]) * self.natoms, 2))
-            x[tags] = np.asarray(lmp.numpy.extract_atom("x"))[:n, :2]
-            a, b = rows[:, 7].astype(int) - 1, rows[:, 8].astype(int) - 1
-            out = np.empty((len(self.groups[g]), 4, 4))
-            for island in range(len(self.groups[g])):
-                sel = a // self.natoms == island
-                c = tangent.Contacts(a=a[sel] % self.natoms, b=b[sel] % self.natoms, normal=rows[sel, :2],
-                                     fn=rows[sel, 3], ft=rows[sel, 4], point=rows[sel, 5:7])
-                own = x[island * self.natoms:(island + 1) * self.natoms]
-                K, G = tangent.stiffness(own, c, law)
-                out[island] = tangent.penalty_tangent(K, G, self.links, self.link_vectors, self.volume,
-                                                      eps_f, eps_c or 0.0)
-            mine[g] = out
+            islands, (eps_f, eps_c) = self.contact_state(g)
+            mine[g] = np.array([tangent.penalty_tangent(*tangent.stiffness(x, c, law), self.links, self.link_vectors,
+                                                        self.volume, eps_f, eps_c) for c, x in islands])
         C = np.empty((self.count, 4, 4))
         for part in self.comm.allgather(mine):
             for g, c in part.items():
                 C[self.groups[g]] = c
         return C
+
+    def contact_state(self, g):
+        """The contacts of this rank's instance ``g`` at its current state: ([(contacts, positions (N, 2)) of
+        every island], (eps_f, eps_c) of its penalty links).
+
+        The instance first evaluates its forces there (``run 0``, a setup, which changes no contact
+        history) for its contact rows; its next run is a full setup again.
+        """
+        from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+
+        rve = self.instances[g]
+        rve.run(0)
+        self.started.discard(g)
+        lmp = rve.lmp
+        rows = np.asarray(lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY),
+                          dtype=float).reshape(-1, 9)
+        _, eps_f, eps_c = penalty_modes(lmp, FIX)
+        n = lmp.extract_setting("nlocal")
+        tags = np.asarray(lmp.numpy.extract_atom("id"))[:n] - 1
+        x = np.empty((len(self.groups[g]) * self.natoms, 2))
+        x[tags] = np.asarray(lmp.numpy.extract_atom("x"))[:n, :2]
+        a, b = rows[:, 7].astype(int) - 1, rows[:, 8].astype(int) - 1
+        islands = []
+        for island in range(len(self.groups[g])):
+            sel = a // self.natoms == island
+            c = tangent.Contacts(a=a[sel] % self.natoms, b=b[sel] % self.natoms, normal=rows[sel, :2],
+                                 fn=rows[sel, 3], ft=rows[sel, 4], point=rows[sel, 5:7])
+            islands.append((c, x[island * self.natoms:(island + 1) * self.natoms]))
+        return islands, (eps_f, eps_c or 0.0)
 
     # -- stepping -------------------------------------------------------------------
     def kinetic_energies(self):

@@ -117,7 +117,7 @@ class QuasiNewtonUpdate:
     micro_check = True
 
     def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps, preconditioner="elastic",
-                 moduli=None, micro_work="uniform", cap=None, settle_tol=1e-2, micro_tol=1e-4):
+                 moduli=None, micro_work="uniform", cap=None, settle_tol=1e-3, micro_tol=1e-4):
         self.problem, self.mesh, self.qn = problem, mesh, qn
         self.micro_steps, self.strain_rate, self.ramp_steps = int(micro_steps), float(strain_rate), int(ramp_steps)
         self.preconditioner, self.moduli = preconditioner, moduli
@@ -154,17 +154,20 @@ class QuasiNewtonUpdate:
             return done
         steps = self.micro_steps
         if self.strain_rate > 0:  # no RVE's F moves faster than this per micro step
-            change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).max()
-            steps = max(steps, int(np.ceil(change / self.strain_rate / self.ramp_steps)) * self.ramp_steps)
+            steps = max(steps, int(self._ramp_steps(changes(F, farm).max(), self.strain_rate)))
         return farm.ramp_to(F, steps, self.ramp_steps)
+
+    def _ramp_steps(self, change, cap):
+        """Whole ramps of steps that move F by ``change`` no faster than ``cap`` per step."""
+        return np.ceil(np.asarray(change) / cap / self.ramp_steps).astype(int) * self.ramp_steps
 
     def steps_per_rve(self, F, farm, micro_max):
         """Under ``per-rve``: every RVE's ramp steps (npoints,), its own largest change of F at the cap
         (whole ramps, at least ``micro_steps`` if it moves), and which RVEs then settle (mask): those
         that moved and those still above ``micro_tol`` of the load step's largest kinetic energy."""
         cap = self.strain_rate if self.strain_rate > 0 else self.cap
-        change = np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).reshape(len(F), -1).max(axis=1)
-        steps = np.ceil(change / cap / self.ramp_steps).astype(int) * self.ramp_steps
+        change = changes(F, farm)
+        steps = self._ramp_steps(change, cap)
         steps = np.where(change > 0, np.maximum(steps, self.micro_steps), 0)
         settle = change > 0
         top = float(np.max(micro_max, initial=0.0))
@@ -174,7 +177,7 @@ class QuasiNewtonUpdate:
 
     def measure(self, k, it, state, residual, residual_ratio):
         """(True, the residual ratio): the residual alone decides."""
-        return True, residual_ratio  # the residual alone decides
+        return True, residual_ratio
 
     def move(self, state, residual):
         """The next displacements: the preconditioned residual, Anderson-mixed."""
@@ -186,6 +189,11 @@ class QuasiNewtonUpdate:
     def describe(self, state, ratio, residual):
         """One line on the iteration, for tracing."""
         return f"|r|/|f_int| {ratio:.3e}"
+
+
+def changes(F, farm):
+    """Every RVE's largest change (npoints,) of an in-plane component of F from the farm's F to ``F``."""
+    return np.abs(np.asarray(F)[:, :2, :2] - farm.F[:, :2, :2]).reshape(len(F), -1).max(axis=1)
 
 
 def macro_update(run):

@@ -223,3 +223,21 @@ def affine_map(X, frame):
         A[3 * p, 0:2] = X[p]  # dx = dF11 X + dF12 Y
         A[3 * p + 1, 2:4] = X[p]  # dy = dF21 X + dF22 Y
     return A
+
+
+#: the components of F̄ in the order of C's rows and columns
+COMPONENTS = ((0, 0), (0, 1), (1, 0), (1, 1))
+
+
+def central_difference_F(h):
+    """(9, 3, 3): F = 1, then F = 1 + h and 1 − h in each of :data:`COMPONENTS`, for checking a tangent."""
+    F = np.tile(np.eye(3), (9, 1, 1))
+    for c, (i, j) in enumerate(COMPONENTS):
+        F[1 + 2 * c, i, j] += h
+        F[2 + 2 * c, i, j] -= h
+    return F
+
+
+def central_difference(P, h):
+    """dP̄/dF̄ (4, 4) by central differences from the stresses P (9, 3, 3) under :func:`central_difference_F`."""
+    return np.stack([(P[1 + 2 * c] - P[2 + 2 * c])[:2, :2].ravel() / (2 * h) for c in range(4)], axis=1)
