@@ -23,11 +23,13 @@ its last in-step checkpoint. The table is printed and written as Markdown
 (committed), from which ``--report`` works where the result file is gone:
 
     .venv/bin/python benchmarks/fe2_square_reduced.py
+    .venv/bin/mpiexec -n 2 .venv/bin/python benchmarks/fe2_square_reduced.py   # on both cores
     .venv/bin/python benchmarks/fe2_square_reduced.py --report
 """
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 
@@ -45,12 +47,14 @@ def case_scene(directory, args):
     from rvelab.scene_text import set_keys
 
     changes = dict(kv.split("=", 1) for kv in args.set)
-    name = "6.3.1-square-1e4-reduced" + "".join(f"-{k.split('.')[-1]}-{v}" for k, v in changes.items())
+    name = "6.3.1-square-1e4-reduced" + "".join(f"-{k.split('.')[-1]}-{v.strip(chr(34))}" for k, v in changes.items())
     values = {"scene.name": name, "build.particles": args.particles, "macro.nx": args.nx, "macro.ny": args.ny,
               "coupling.measure_floor": False, **{k: tomllib.loads(f"v = {v}")["v"] for k, v in changes.items()}}
     path = Path(directory) / f"{name}.toml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(set_keys(SCENE.read_text(), values, str(SCENE)))
+    part = path.with_name(f"{path.name}.{os.getpid()}")  # whole or not at all: every MPI rank writes it
+    part.write_text(set_keys(SCENE.read_text(), values, str(SCENE)))
+    os.replace(part, path)
     return path, name
 
 
@@ -129,11 +133,15 @@ def main():
         from rvelab.fe2.solver import run_fe2
         from rvelab.scene import load_scene
 
+        from rvelab.fe2.comm import world
+
         t0 = time.perf_counter()
         try:
             run_fe2(load_scene(path), out, resume=out.exists())
         finally:  # a stop signal checkpoints the step: run again to resume it
             print(f"{name}: {time.perf_counter() - t0:.0f} s this run", flush=True)
+        if world().rank != 0:  # under mpiexec: rank 0 writes the digest and the table
+            return
     digest = Path(args.digests) / out.name
     if out.exists():
         with h5py.File(out, "r") as h5:  # the digest leaves the checkpoints out: keep where the step is

@@ -139,6 +139,13 @@ void FixRVE::construct(int narg, char **arg)
       if (!(frame_tol > 0.0))
         error->all(FLERR, "Fix {} ({}): frame_tol must be > 0, got {}", id, style, arg[iarg + 1]);
       iarg += 2;
+    } else if (key == "links") {
+      if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " links", error);
+      const std::string v = arg[iarg + 1];
+      if (v != "translates" && v != "any")
+        error->all(FLERR, "Fix {} ({}): links must be translates or any, got '{}'", id, style, v);
+      links_translates = (v == "translates");
+      iarg += 2;
     } else if (key == "enforce") {
       if (iarg + 2 > narg) utils::missing_cmd_args(FLERR, std::string("fix ") + style + " enforce", error);
       const std::string v = arg[iarg + 1];
@@ -154,7 +161,7 @@ void FixRVE::construct(int narg, char **arg)
       const int used = parse_keyword(iarg, narg, arg);
       if (used == 0)
         error->all(FLERR, "Fix {} ({}): unknown keyword '{}'; allowed: frame, F, penalty, min_det, "
-                   "remap, inertia, stability, frame_tol, enforce{}{}", id, style, key,
+                   "remap, inertia, stability, frame_tol, links, enforce{}{}", id, style, key,
                    centroid_flag >= 0 ? ", centroid" : "", extra_keywords());
       iarg += used;
     }
@@ -430,7 +437,7 @@ void FixRVE::check_frame_atoms()
 void FixRVE::check_frame_at_creation()
 {
   check_frame_needs();
-  if (frame.facets.empty() || modify->nfix_restart_peratom > 0) return;
+  if ((frame.facets.empty() && frame.links.empty()) || modify->nfix_restart_peratom > 0) return;
   std::vector<double> buf(3 * nframe, 0.0), X(3 * nframe);
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit) || state[i][FRAME] <= 0.0) continue;
@@ -474,6 +481,7 @@ void FixRVE::check_frame_geometry(const std::vector<double> &X)
 {
   try {
     frame.check_geometry(X, frame_tol);
+    frame.check_links(X, frame_tol, links_translates);
   } catch (RVEFrame::FrameError &e) {
     error->all(FLERR, "Fix {} ({}): {}", id, style, e.what());
   }

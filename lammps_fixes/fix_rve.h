@@ -356,6 +356,7 @@ class FixRVE : public Fix {
   void check_frame_needs();
   void check_frame_geometry(const std::vector<double> &X);
   double frame_tol = RVEFrame::DEFAULT_TOL;    // relative tolerance of the checks (keyword frame_tol)
+  int links_translates = 1;    // links must be periodic translates (keyword links translates|any)
   int frame_checked = 0;                       // 1 once check_frame_geometry() has run
   std::vector<double> fprev;    // F the atoms currently follow (identity at creation), nrve x 9
   int f_variable;               // 1 if an entry of some RVE's F is a variable

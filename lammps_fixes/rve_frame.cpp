@@ -5,6 +5,7 @@
 #include "rve_frame.h"
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -481,6 +482,160 @@ void Frame::check_surface() const
    rvelab.builders.surface.area_vectors: 1/3 of a triangle's area normal at
    each vertex, 1/2 of a segment's outward normal at each end)
 ------------------------------------------------------------------------- */
+
+namespace {
+// coefficients n of v = sum_i n_i t_i in the least-squares sense (b <= 3 basis vectors t)
+void coefficients(const std::vector<std::array<double, 3>> &t, const double *v, double *n)
+{
+  const size_t b = t.size();
+  double G[3][3] = {}, r[3] = {};
+  for (size_t i = 0; i < b; i++) {
+    for (size_t j = 0; j < b; j++)
+      for (int c = 0; c < 3; c++) G[i][j] += t[i][c] * t[j][c];
+    for (int c = 0; c < 3; c++) r[i] += t[i][c] * v[c];
+  }
+  // Gaussian elimination with partial pivoting on the b x b normal equations
+  for (size_t i = 0; i < b; i++) {
+    size_t piv = i;
+    for (size_t j = i + 1; j < b; j++)
+      if (std::fabs(G[j][i]) > std::fabs(G[piv][i])) piv = j;
+    std::swap(G[i], G[piv]);
+    std::swap(r[i], r[piv]);
+    for (size_t j = i + 1; j < b; j++) {
+      const double f = G[j][i] / G[i][i];
+      for (size_t k = i; k < b; k++) G[j][k] -= f * G[i][k];
+      r[j] -= f * r[i];
+    }
+  }
+  for (size_t i = b; i-- > 0;) {
+    double s = r[i];
+    for (size_t k = i + 1; k < b; k++) s -= G[i][k] * n[k];
+    n[i] = s / G[i][i];
+  }
+}
+
+// whether u is independent of the vectors t (not nearly in their span)
+bool independent(const std::vector<std::array<double, 3>> &t, const double *u)
+{
+  const auto norm = [](const double *a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); };
+  if (t.empty()) return norm(u) > 0.0;
+  double n[3] = {};
+  coefficients(t, u, n);
+  double rest[3] = {u[0], u[1], u[2]};
+  for (size_t i = 0; i < t.size(); i++)
+    for (int c = 0; c < 3; c++) rest[c] -= n[i] * t[i][c];
+  return norm(rest) > 1.0e-3 * norm(u);
+}
+}    // namespace
+
+void Frame::check_links(const std::vector<double> &X, double tol, bool translates) const
+{
+  if (links.empty()) return;
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.10g", v);
+    return std::string(buf);
+  };
+  const auto vec = [&](const double *v) {
+    return "(" + num(v[0]) + " " + num(v[1]) + (dimension == 3 ? " " + num(v[2]) : "") + ")";
+  };
+  std::map<std::pair<tagint, tagint>, int> seen;
+  for (const Link &l : links) {
+    const auto key = std::minmax(l.minus, l.plus);
+    const auto got = seen.emplace(std::make_pair(key.first, key.second), l.line);
+    if (!got.second)
+      fail(l.line, "link " + std::to_string(l.minus) + " " + std::to_string(l.plus) +
+                       " is given twice (first at line " + std::to_string(got.first->second) +
+                       "); every periodic pair is linked once");
+  }
+  if (!translates) return;
+  for (int k = 0; k < (int) rves.size(); k++) {
+    // within frame_tol of the RVE's size, or a quarter of its closest two frame atoms' distance:
+    // a re-referenced frame (after a free relaxation) has links 0.7 % of its size off exact
+    // translates, and a link to any other atom than the partner is off by at least that distance
+    const double size = std::pow(rves[k].volume, 1.0 / dimension);
+    double closest2 = INFINITY;
+    for (size_t a = 0; a < atoms.size(); a++) {
+      if (atoms[a].rve != k) continue;
+      for (size_t b = a + 1; b < atoms.size(); b++) {
+        if (atoms[b].rve != k) continue;
+        double r2 = 0.0;
+        for (int c = 0; c < 3; c++) r2 += (X[3 * b + c] - X[3 * a + c]) * (X[3 * b + c] - X[3 * a + c]);
+        if (r2 > 0.0) closest2 = std::min(closest2, r2);
+      }
+    }
+    const double near = std::max(tol * size, std::isfinite(closest2) ? 0.25 * std::sqrt(closest2) : 0.0);
+    // the distinct link vectors X+ - X- of RVE k, with how many links have each
+    struct Kind {
+      std::array<double, 3> v;
+      int count;
+    };
+    std::vector<Kind> kinds;
+    std::vector<std::pair<const Link *, std::array<double, 3>>> mine;
+    for (const Link &l : links) {
+      const int m = index.at(l.minus), p = index.at(l.plus);
+      if (atoms[m].rve != k) continue;
+      std::array<double, 3> v{};
+      for (int c = 0; c < 3; c++) v[c] = X[3 * p + c] - X[3 * m + c];
+      mine.push_back({&l, v});
+      auto same = std::find_if(kinds.begin(), kinds.end(), [&](const Kind &q) {
+        return std::fabs(q.v[0] - v[0]) <= near && std::fabs(q.v[1] - v[1]) <= near &&
+            std::fabs(q.v[2] - v[2]) <= near;
+      });
+      if (same == kinds.end()) kinds.push_back({v, 1});
+      else same->count++;
+    }
+    if (mine.empty()) continue;
+    // the periodic translations: the most frequent independent link vectors (of a tie, the shorter)
+    // that two links or more have
+    std::stable_sort(kinds.begin(), kinds.end(), [](const Kind &a, const Kind &b) {
+      const double la = a.v[0] * a.v[0] + a.v[1] * a.v[1] + a.v[2] * a.v[2];
+      const double lb = b.v[0] * b.v[0] + b.v[1] * b.v[1] + b.v[2] * b.v[2];
+      return a.count != b.count ? a.count > b.count : la < lb;
+    });
+    // (a face's translation joins all its atoms to their images: a vector of one link alone is none)
+    std::vector<std::array<double, 3>> t;
+    for (const Kind &q : kinds)
+      if ((int) t.size() < dimension && q.count >= 2 && independent(t, q.v.data())) t.push_back(q.v);
+    std::string named = t.empty() ? "none: no link vector is shared by two links" : "";
+    for (size_t i = 0; i < t.size(); i++) named += (i ? ", t" : "t") + std::to_string(i + 1) + " = " + vec(t[i].data());
+    if ((int) t.size() == dimension) {
+      const double det = dimension == 2
+          ? t[0][0] * t[1][1] - t[0][1] * t[1][0]
+          : t[0][0] * (t[1][1] * t[2][2] - t[1][2] * t[2][1]) -
+              t[0][1] * (t[1][0] * t[2][2] - t[1][2] * t[2][0]) +
+              t[0][2] * (t[1][0] * t[2][1] - t[1][1] * t[2][0]);
+      // the periodic cell holds about the RVE (less where the frame encloses a void, a little more or
+      // less after a free relaxation): half of it or less means the translations are not the cell's
+      if (std::fabs(det) < 0.5 * rves[k].volume)
+        fail(rves[k].line, "the periodic translations of RVE " + std::to_string(k + 1) +
+                               "'s links (" + named + ", its most frequent link vectors X+ - X-) "
+                               "span a cell of " + (dimension == 2 ? "area " : "volume ") +
+                               num(std::fabs(det)) + ", less than half its |V| = " + num(rves[k].volume) +
+                               ": links must join periodic images across the RVE");
+    }
+    for (const auto &lv : mine) {
+      const Link &l = *lv.first;
+      const double *v = lv.second.data();
+      double n[3] = {}, fit[3] = {};
+      coefficients(t, v, n);
+      bool ok = true, zero = true;
+      for (size_t i = 0; i < t.size(); i++) {
+        const double r = std::round(n[i]);
+        ok = ok && std::fabs(r) <= 1.0;
+        zero = zero && r == 0.0;
+        for (int c = 0; c < 3; c++) fit[c] += r * t[i][c];
+      }
+      for (int c = 0; c < 3; c++) ok = ok && std::fabs(v[c] - fit[c]) <= near;
+      if (ok && !zero) continue;
+      fail(l.line, "link " + std::to_string(l.minus) + " " + std::to_string(l.plus) + ": X+ - X- = " +
+                       vec(v) + " is " + (ok ? "zero: the two atoms sit at one place" :
+                       "no periodic translation of RVE " + std::to_string(k + 1) + " (" + named +
+                       ", and their sums and differences, within " + num(near) + ")") +
+                       "; a link joins a frame atom to its periodic image");
+    }
+  }
+}
 
 void Frame::check_geometry(const std::vector<double> &X, double tol) const
 {

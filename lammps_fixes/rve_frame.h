@@ -82,6 +82,16 @@ struct Frame {
   // the relative tolerance tol, area vectors (if given) equal to the facets'
   // within tol of the RVE's largest |A_q|. O(M + facets); throws FrameError
   void check_geometry(const std::vector<double> &X, double tol) const;
+  // the claims of the links at X: no link twice (in either order), and every
+  // link's X+ - X- one of its RVE's periodic translations, sum_i n_i t_i with
+  // n_i in {-1, 0, 1}, within tol of the RVE's size |V|^(1/dim) or a quarter of
+  // its closest frame atoms' distance; the t_i are the most frequent independent
+  // link vectors of two links or more, spanning at least half of |V| when there
+  // are dim of them.
+  // O(M^2 + links x distinct vectors); throws FrameError
+  // (translates false: only the first claim, for links that are not translates
+  // by design, as after a free relaxation of a cluster's reference)
+  void check_links(const std::vector<double> &X, double tol, bool translates = true) const;
 
  private:
   // every facet edge shared by exactly two facets in opposite directions (3D),

@@ -92,7 +92,8 @@ def create(lmp, tmp_path, dim, fix, seed=3, links=None, particles="sphere"):
                   links=links, facets=facets + 1)
     path = tmp_path / "cloud.frame"
     frame.write(path)
-    lmp.command("fix C all " + fix.format(frame=path, F=fstring(planar(F_GENERAL, dim))))
+    lmp.command("fix C all " + fix.format(frame=path, F=fstring(planar(F_GENERAL, dim)))
+                + " links any")  # the cloud's links join arbitrary pairs: no periodic translates
     omega = lmp.numpy.extract_atom("omega")
     w = rng.normal(size=(n, 3)) * 40.0
     if dim == 2:

@@ -8,6 +8,7 @@ have equal lengths, and ``--resume`` must end where the unbroken run ends.
 
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -160,6 +161,13 @@ def test_resume_with_allowed_changes_appends_load_steps(tmp_path):
     same_results(whole, out, "P")
     with h5py.File(out) as h5:
         assert h5.attrs["scene"] == longer.read_text() and "scene_history" in h5.attrs
+    # 0.06 in 3 steps is not 0.04 in 2 in the last bit of the completed steps' F: the refusal says so
+    odd = tmp_path / "c.toml"
+    odd.write_text(base.replace("shear_steps = 2", "shear_steps = 3").replace("shear = 0.04", "shear = 0.06"))
+    code, _, err = run(odd, out, "--resume", "--allow-changes")
+    assert code == 2 and "Traceback" not in err, err
+    assert "[load] shear: 0.04 in the file, 0.06 now" in err
+    assert re.search(r"completed load step \d+ would change: its F\d\d is [-\d.e]+ in the file and [-\d.e]+ now", err), err
 
 
 def test_a_kill_while_an_fe2_step_and_its_checkpoint_are_written(tmp_path):

@@ -168,6 +168,15 @@ CASES = [
     ("table-empty", G3, [(G3_LOAD, TABLE)], {"t.F": "# nothing here\n"}, r"t\.F: no rows"),
     ("table-missing", G3, [(G3_LOAD, TABLE)], {}, r"\[load\] table .*t\.F: cannot read it"),
     ("table-det", G3, [(G3_LOAD, TABLE)], {"t.F": "1 0 0 0 1 0 0 0 -1\n"}, r"row 1: det F must be > 0"),
+    # found by the fuzzer (tests/test_fuzz_scenes.py): a traceback, an overflow, a hang
+    ("kind-list", G3, [('kind = "granular"', "kind = [1, 2, 3]")], {}, r"\[scene\] kind must be one of .*got \[1, 2, 3\]"),
+    ("lattice_constant-1e308", CS, [("lattice_constant = 3.615", "lattice_constant = 1e308")], {},
+     r"\[build\] lattice_constant = 1e\+308 is too large or too small for the checks' arithmetic"),
+    ("load_steps-1e30", FP, [("load_steps = 1", "load_steps = 1000000000000000000000000000000")], {},
+     r"the run would take|\[macro\] load_steps"),
+    ("table-1e308", G3, [(G3_LOAD, TABLE)], {"t.F": "1e308 0 0 0 1e308 0 0 0 1e308\n"},
+     r"row 1: F's entries \(largest 1e\+308\) give no finite det F; a deformation gradient's entries are of "
+     r"order 1 \(line 1\)"),
     ("table-not-given", G3, [(G3_LOAD, 'path = "table"')], {}, r"\[load\] path table needs 'table'"),
     ("shear_steps-missing", G3, [("shear_steps = 3\n", "")], {},
      r"\[load\] path compression_shear needs 'shear_steps'"),

@@ -41,7 +41,7 @@ def test_orientation_is_the_particles_own(lmp, tmp_path):
     """Turning an ellipse's quaternion by theta stores eps_c (1 - cos theta); omega alone turns nothing."""
     create(lmp, tmp_path, 2, FIXES["D-fixed"], particles="ellipse")
     lmp.command("unfix C")
-    lmp.command(f"fix C all rve/linear frame {tmp_path / 'cloud.frame'} penalty 3.7 2.3 remap no")
+    lmp.command(f"fix C all rve/linear frame {tmp_path / 'cloud.frame'} penalty 3.7 2.3 remap no links any")
     lmp.command("run 0 post no")
     assert energy(lmp) == pytest.approx(0.0, abs=1e-12)  # q q_ref^* = 1 to round-off
     omega = lmp.numpy.extract_atom("omega")

@@ -18,6 +18,8 @@ THESIS = Path(__file__).resolve().parents[1] / "inputs" / "scenes" / "thesis"
 BIN = Path(sys.executable).parent
 BEFORE = json.loads((Path(__file__).parent / "data" / "6.3.1-square-quick-rate-before.json").read_text())
 FLOOR_SCHEME = {"coupling.preconditioner": "tangent", "coupling.micro_work": "per-rve", "micro.rves_per_instance": 1}
+#: the same, its RVEs read as their ramps leave them until |r|/|f_int| first reaches 5e-2 in a load step
+LATE_SETTLING = {**FLOOR_SCHEME, "coupling.settle_from": 5e-2}
 
 
 def quick_square(tmp_path, name="square", **changes):
@@ -28,13 +30,15 @@ def quick_square(tmp_path, name="square", **changes):
     return path
 
 
-def test_the_floor_scheme_runs_within_2_5_path_floors_on_the_curve_of_the_scheme_before(tmp_path):
+@pytest.mark.parametrize("scheme", [FLOOR_SCHEME, LATE_SETTLING], ids=["settle-always", "settle-from-5e-2"])
+def test_the_floor_scheme_runs_within_2_5_path_floors_on_the_curve_of_the_scheme_before(tmp_path, scheme):
     """With the contact tangent and per-RVE micro work the quick square takes at most 2.5 times the micro
     steps of straining every RVE once along its own path at the cap, and its load stays within 1.5 % of
-    the curve the quasi-newton scheme gave before them (stored, tests/data)."""
+    the curve the quasi-newton scheme gave before them (stored, tests/data); every load step converges
+    (which needs settled RVEs: E_kin / the step's largest <= [micro] tol), with or without settling before."""
     from rvelab.fe2.solver import run_fe2
 
-    out = run_fe2(load_scene(quick_square(tmp_path, **FLOOR_SCHEME)), tmp_path / "floor.h5",
+    out = run_fe2(load_scene(quick_square(tmp_path, **scheme)), tmp_path / "floor.h5",
                   progress=lambda *a: None)
     with h5py.File(out) as h5:
         g = h5["fe2"]
@@ -63,15 +67,16 @@ def test_the_floor_scheme_is_the_same_on_one_and_two_ranks(tmp_path, ranks):
         assert np.array_equal(results[1][k], results[ranks][k]), k
 
 
-def test_the_floor_scheme_resumed_inside_a_load_step_is_the_uninterrupted_run(tmp_path, monkeypatch):
-    """A SIGTERM inside load step 2 checkpoints its iteration with the step's contact tangents; the resumed
-    run agrees with the uninterrupted one to the last bit."""
+@pytest.mark.parametrize("scheme", [FLOOR_SCHEME, LATE_SETTLING], ids=["settle-always", "settle-from-5e-2"])
+def test_the_floor_scheme_resumed_inside_a_load_step_is_the_uninterrupted_run(tmp_path, monkeypatch, scheme):
+    """A SIGTERM inside load step 2 checkpoints its iteration with the step's contact tangents (and whether
+    its RVEs settle yet); the resumed run agrees with the uninterrupted one to the last bit."""
     from test_fe2_in_step import assert_same_rows, signal_after
 
     from rvelab.fe2.solver import FE2Run, run_fe2
     from rvelab.lifecycle import Interrupted
 
-    path = quick_square(tmp_path, **FLOOR_SCHEME, **{"macro.load_steps": 3, "macro.displacement": -0.6})
+    path = quick_square(tmp_path, **scheme, **{"macro.load_steps": 3, "macro.displacement": -0.6})
     path.write_text(path.read_text() + "\n[output]\ncheckpoint_iterations = 2\n")
     scene = load_scene(path)
     full = run_fe2(scene, tmp_path / "full.h5", progress=lambda *a: None)

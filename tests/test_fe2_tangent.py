@@ -168,3 +168,26 @@ def test_a_regularised_stressless_rve_keeps_its_element_invertible():
     strain = np.abs(F - np.eye(2)).reshape(len(F), -1).max(axis=1)
     others = np.setdiff1d(np.arange(mesh.npoints), points)
     assert strain[points].max() < 100 * strain[others].max()
+
+
+def test_an_iteration_that_would_fold_an_element_is_shortened_to_keep_half_its_area():
+    """area_safe_scale: a move that inverts one element is cut by halving until every sampling point keeps
+    at least KEEP_AREA of its det F; a small move is taken whole."""
+    from rvelab.fe2.macro_update import KEEP_AREA, area_safe_scale
+    from rvelab.fe2.mesh import MacroMesh
+    from rvelab.fe2.problems import rectangle
+
+    mesh = MacroMesh(rectangle(2.0, 2.0, 2, 2), "P2")
+    rng = np.random.default_rng(5)
+    d0 = 1e-3 * rng.standard_normal(mesh.ndofs)
+    det = lambda d: np.linalg.det(mesh.deformation_gradients(d)[:, :2, :2])  # noqa: E731
+    small = d0 + 1e-3 * rng.standard_normal(mesh.ndofs)
+    assert area_safe_scale(mesh, d0, small) == 1.0
+    fold = d0.copy()
+    top = mesh.dofs_where(lambda x: x[1] > 2.0 - 1e-9, 1)
+    fold[top] -= 5.0  # the top pressed through the bottom: every element upside down
+    assert np.any(det(fold) < 0)
+    scale = area_safe_scale(mesh, d0, fold)
+    assert 0 < scale < 1
+    assert np.all(det(d0 + scale * (fold - d0)) >= KEEP_AREA * det(d0))
+    assert np.any(det(d0 + 2 * scale * (fold - d0)) < KEEP_AREA * det(d0))  # the longest that keeps it

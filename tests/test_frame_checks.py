@@ -150,7 +150,38 @@ def area_2d_off(fr, rve):
            r"0.00[45]\d*"
 
 
+def extra_link(fr, rve):
+    """A link between two frame atoms of one face: no periodic pair (the change of P's stress was silent)."""
+    x = rve.positions
+    face = [t for t in fr.tags if abs(x[t - 1, 0] - x[fr.tags - 1, 0].min()) < 1e-9]
+    fr.links = np.vstack([fr.links, [face[0], face[1]]])
+    return r"line {link_last}: link \d+ \d+: X\+ - X- = \(.*\) is no periodic translation of RVE 1 \(t1 = .*\); " \
+           r"a link joins a frame atom to its periodic image"
+
+
+def duplicated_link(fr, rve):
+    fr.links = np.vstack([fr.links, fr.links[3]])
+    return r"line {link_last}: link \d+ \d+ is given twice \(first at line {link3}\); every periodic pair is " \
+           r"linked once"
+
+
+def reversed_link(fr, rve):
+    fr.links = np.vstack([fr.links, fr.links[3][::-1]])
+    return r"line {link_last}: link \d+ \d+ is given twice \(first at line {link3}\)"
+
+
+def link_to_interior(fr, rve):
+    inner = next(t for t in range(1, len(rve.positions) + 1) if t not in set(fr.tags.tolist()))
+    fr.links = np.vstack([fr.links, [fr.links[0][0], inner]])
+    return r"line {link_last}: tag \d+ is not a frame atom \(not listed in Frame Atoms\)"
+
+
 CASES = [
+    ("link between two atoms of one face", 3, extra_link, "DPS"),
+    ("link between two atoms of one face, 2D", 2, extra_link, "DPS"),
+    ("link given twice", 3, duplicated_link, "DPS"),
+    ("link given twice, reversed, 2D", 2, reversed_link, "DPS"),
+    ("link to an interior atom", 3, link_to_interior, "DPS"),
     ("half facets missing", 3, half_facets, "DPS"),
     ("repeated vertex", 3, repeated_vertex, "DPS"),
     ("flipped facet", 3, flipped_facet, "DPS"),
@@ -176,6 +207,10 @@ def lines_of(path, fr):
         keys[f"atom{j}"] = section_line(path, "Frame Atoms", j)
     for j in range(min(10, len(fr.facets))):
         keys[f"facet{j}"] = section_line(path, "Facets", j)
+    for j in range(min(10, len(fr.links))):
+        keys[f"link{j}"] = section_line(path, "Links", j)
+    if len(fr.links):
+        keys["link_last"] = section_line(path, "Links", len(fr.links) - 1)
     return keys
 
 

@@ -33,7 +33,7 @@ def test_penalty_energy_is_exact_one_minus_cos(lmp, tmp_path):
     create(lmp, tmp_path, 3, FIX.replace("{rotate}", "fixed"))
     # a new fix takes the current positions and orientations as its reference
     lmp.command("unfix C")
-    lmp.command(f"fix C all rve/linear frame {tmp_path / 'cloud.frame'} penalty 3.7 2.3 remap no")
+    lmp.command(f"fix C all rve/linear frame {tmp_path / 'cloud.frame'} penalty 3.7 2.3 remap no links any")
     lmp.command("run 0 post no")
     assert energy(lmp) == 0.0
     for theta in [0.3, 1.7, 3.0]:

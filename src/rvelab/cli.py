@@ -7,7 +7,9 @@
 """
 
 import argparse
+import contextlib
 import importlib.metadata as md
+import signal
 import sys
 from importlib.resources import files
 
@@ -222,14 +224,42 @@ def _run(scene_file, out, resume, plot, allow_changes=False):
         print(f"rvelab: {err}", file=sys.stderr)
         return 130
     if rank0:
-        if plot:
-            print(f"plot: {_plot(out)}")
-        if plot and scene.kind == "fe2":  # the macro mesh for ParaView
-            from rvelab.fe2.export import write_xdmf
+        with _signals_end_the_extras(out):
+            if plot:
+                print(f"plot: {_plot(out)}")
+            if plot and scene.kind == "fe2":  # the macro mesh for ParaView
+                from rvelab.fe2.export import write_xdmf
 
-            print(f"xdmf: {write_xdmf(out)}")
-        print(f"results: {out}")
+                print(f"xdmf: {write_xdmf(out)}")
+        print(f"results: {out}", flush=True)
     return 0
+
+
+#: the signals that stop a run, and after it only its plot and export
+AFTER_RUN_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+
+class _AfterTheRun(Exception):
+    """A SIGTERM or Ctrl-C once the result file is complete."""
+
+
+@contextlib.contextmanager
+def _signals_end_the_extras(out):
+    """After the run the result is complete: a SIGTERM or Ctrl-C stops the plot and export (exit 0, saying
+    so), and is ignored after them; :func:`main` gives an in-process caller its handlers back."""
+    def stop(signum, frame):
+        raise _AfterTheRun()
+
+    for sig in AFTER_RUN_SIGNALS:
+        signal.signal(sig, stop)
+    try:
+        yield
+    except _AfterTheRun:
+        print(f"rvelab: stopped after the run: the plot and export are left out; the results in {out} are "
+              f"complete", file=sys.stderr)
+    finally:  # from here on the command only says where the results are and returns
+        for sig in AFTER_RUN_SIGNALS:
+            signal.signal(sig, signal.SIG_IGN)
 
 
 def _plot(result, png=None):
@@ -298,6 +328,7 @@ def main(argv=None):
 
     add_thesis_parser(sub)
     args = parser.parse_args(argv)
+    handlers = {sig: signal.getsignal(sig) for sig in AFTER_RUN_SIGNALS}
     try:
         return args.func(args)
     except rvelab.SetupError as err:
@@ -309,6 +340,10 @@ def main(argv=None):
     except KeyboardInterrupt:  # before a run began (a run says what it kept itself)
         print(f"rvelab {args.command}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        if argv is not None:  # called in-process: the caller's handlers back (the rvelab process just exits)
+            for sig, handler in handlers.items():
+                signal.signal(sig, handler)
 
 
 if __name__ == "__main__":

@@ -180,6 +180,8 @@ class LammpsRVE(OwnsLammps):
                     ln for ln in Path(counted_once).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
                 self.command(list(lines), where=f"{self.where}, counted-once exclusions")
             fix = f"fix {fix_id} all {STYLES[constraint]} frame {self.frame}"
+            if self.rereferenced:  # the relaxed surface moved the linked atoms off exact translates
+                fix += " links any"
             if len(penalty):
                 fix += " penalty " + " ".join(repr(float(v)) for v in penalty)
             if fix_options:
@@ -229,7 +231,9 @@ class LammpsRVE(OwnsLammps):
         skin = neighbor if neighbor is not None else (0.1 if self.granular else 0.3)
         lines += [f"neighbor {float(skin)!r} bin", "neigh_modify every 1 delay 0 check yes"]
         self.command(lines)
-        if relax_free is not None and restart is None:
+        # a freely relaxed reference (now, or before the restart): its links are no exact translates
+        self.rereferenced = relax_free is not None
+        if self.rereferenced and restart is None:
             self.command([f"minimize 0 {float(relax_free)!r} 5000 50000", "reset_timestep 0"],
                          where=f"{self.where}, free relaxation of the reference")
             self.frame = self._rereference(Path(reference_frame or self.frame.with_name("reference.frame")))

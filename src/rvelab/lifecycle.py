@@ -3,6 +3,8 @@
 A run takes a validated scene and a result file; :func:`run_lifecycle` is the
 frame around its work:
 
+* the output is not one of the scene's inputs nor a file that is not a result
+  (:func:`rvelab.output_check.result_path`; a symbolic link writes its target);
 * the run takes its output for itself (:class:`rvelab.output_lock.OutputLock`)
   before touching it; a second run on it is refused, naming the first;
 * the result file's folder and the run's work folder (``<out>.work``) exist,
@@ -36,6 +38,7 @@ import rvelab
 from rvelab import signals
 from rvelab.durations import minutes_seconds
 from rvelab.errors import RVEError, SetupError
+from rvelab.output_check import result_path
 from rvelab.output_lock import OutputLock
 # the signal state lives on the ground floor (rvelab.signals); these names stay importable from here
 from rvelab.signals import check_interrupt, deferred_interrupts, interrupt_pending  # noqa: F401
@@ -98,7 +101,7 @@ def run_lifecycle(scene, out, resume=False, rank=0, barrier=None, allow_changes=
     make the folders while the others wait. ``allow_changes``: resume a file
     written by a scene that differs in what cannot alter completed steps.
     """
-    out = Path(out)
+    out = result_path(scene, out)  # never an input, never a file that is not a result; a link's target
     paths = RunPaths(out=out, work=out.with_suffix(".work"))
     lock = OutputLock(out)
     with signals.handled():

@@ -191,9 +191,15 @@ def _table(path, dimension, scene_path):
     rows, lines = read_table(path, scene_path)
     fs = rows.reshape(-1, 3, 3)
     for n, f in enumerate(fs):
-        if not np.linalg.det(f) > 0:
+        with np.errstate(over="ignore", invalid="ignore"):  # 1e308 entries: say so, not numpy's warning
+            det = np.linalg.det(f)
+        if not np.isfinite(det):
+            raise SetupError(f"scene {scene_path}: [load] table {path} row {n + 1}: F's entries (largest "
+                             f"{np.abs(f).max():.6g}) give no finite det F; a deformation gradient's entries "
+                             f"are of order 1 (line {lines[n]})")
+        if not det > 0:
             raise SetupError(f"scene {scene_path}: [load] table {path} row {n + 1}: det F must be > 0, "
-                             f"got {np.linalg.det(f):.6g} (line {lines[n]})")
+                             f"got {det:.6g} (line {lines[n]})")
         if dimension == 2 and (np.any(f[2, :2] != 0) or np.any(f[:2, 2] != 0) or f[2, 2] != 1):
             raise SetupError(f"scene {scene_path}: [load] table {path} row {n + 1}: in 2D F13, F23, "
                              f"F31, F32 must be 0 and F33 = 1 (line {lines[n]})")

@@ -51,18 +51,28 @@ def _show(value):
     return "(absent)" if not isinstance(value, (int, float, str, list, bool)) else repr(value)
 
 
-def _completed_path_unchanged(old_scene, new_scene, rows):
-    """The first ``rows`` F of both scenes' load paths are identical (only steps appended)."""
+def completed_path_change(old_scene, new_scene, rows):
+    """None if the first ``rows`` F of both scenes' load paths are identical (only steps appended), else
+    what changed in them, in words."""
     from rvelab.loadpath import build_path
 
     dim = new_scene["build"]["dimension"] if new_scene["build"]["builder"] == "granular" else 3
     try:
         a = build_path(old_scene["load"], dim, old_scene.path, old_scene.resolve)
         b = build_path(new_scene["load"], dim, new_scene.path, new_scene.resolve)
-    except SetupError:
-        return False
+    except SetupError as err:
+        return f"the new load path is not valid ({err})"
     done = max(rows - 1, 0)  # row 0 is the reference F = 1
-    return len(b) >= done and np.array_equal(a[:done], b[:done])
+    if len(b) < done:
+        return f"the new load path has {len(b)} load steps, fewer than the {done} completed"
+    for k in range(done):
+        if not np.array_equal(a[k], b[k]):
+            i, j = np.unravel_index(np.argmax(np.abs(a[k] - b[k])), a[k].shape)
+            was, now = float(a[k][i, j]), float(b[k][i, j])
+            return (f"completed load step {k + 1} would change: its F{i + 1}{j + 1} is {was!r} in the file and "
+                    f"{now!r} now (a step's increment is the total over the steps, so append steps whose "
+                    f"increment is bitwise the same)")
+    return None
 
 
 def _not_started_penalty(section, key, started):
@@ -90,13 +100,17 @@ def check_resume(scene, attrs, rows, allow_changes=False, started=None):
     except (SetupError, tomllib.TOMLDecodeError) as err:
         raise SetupError(f"--resume: the scene stored in the result file is not valid today ({err}); "
                          f"start the run anew") from None
-    refused, allowed = [], []
+    refused, allowed, why = [], [], []
+    path_change = None
+    if allow_changes and scene.kind != "fe2" and old.sections.get("load") != scene.sections.get("load"):
+        path_change = completed_path_change(old, scene, rows)
+        if path_change:
+            why.append(path_change)
     for s, k, a, b in differences(old.sections, scene.sections):
         if (s, k) in ALWAYS:
             allowed.append((s, k, a, b))
         elif allow_changes and (s in HARMLESS_SECTIONS
-                                or (s == "load" and scene.kind != "fe2"
-                                    and _completed_path_unchanged(old, scene, rows))
+                                or (s == "load" and scene.kind != "fe2" and path_change is None)
                                 or _not_started_penalty(s, k, started)):
             allowed.append((s, k, a, b))
         else:
@@ -113,6 +127,7 @@ def check_resume(scene, attrs, rows, allow_changes=False, started=None):
                 " (--allow-changes accepts changes that cannot alter completed steps: [output] keys, load "
                 "steps appended at the end of the path, the penalty of a constraint not yet run, another code "
                 "version)")
+        cause = "".join(f" ({w})" for w in why)
         raise SetupError(f"--resume: scene {scene.path} differs from the one that wrote the result file: "
-                         f"{lines}. Resume with the scene as it was, or start anew without --resume{hint}")
+                         f"{lines}{cause}. Resume with the scene as it was, or start anew without --resume{hint}")
     return allowed

@@ -343,6 +343,16 @@ class Scene:
         p = Path(relative)
         return p if p.is_absolute() else self.path.parent / p
 
+    def input_files(self):
+        """Every file the scene reads, as (what, path): the scene file itself, then each file key's value."""
+        files = [("the scene file", self.path)]
+        for section, rules in RULES.items():
+            for key, rule in rules.items():
+                value = self.sections.get(section, {}).get(key) if rule.names_file else None
+                if value:
+                    files.append((f"[{section}] {key}", self.resolve(value)))
+        return files
+
     #: the constraints' enforcement of a scene that gives none (recorded in every result file)
     enforce_default = DEFAULT_ENFORCE
 
@@ -366,7 +376,7 @@ def load_scene(path):
     """
     path = Path(path)
     try:
-        text = path.read_text()
+        text = scene_text_of(path.read_bytes(), path)
     except OSError as err:
         raise SetupError(f"scene {path}: cannot read it ({err.strerror})") from None
     try:
@@ -374,19 +384,53 @@ def load_scene(path):
     except tomllib.TOMLDecodeError as err:
         _fail(path, f"not valid TOML: {err}")
     scene = validate(raw, path, text)
-    scene.plan = preflight(scene)
+    try:
+        scene.plan = preflight(scene)
+    except (OverflowError, ZeroDivisionError) as err:  # a value within its rule, beyond float arithmetic
+        section, key, value = _most_extreme_value(scene)
+        _fail(path, f"[{section}] {key} = {value!r} is too large or too small for the checks' arithmetic "
+                    f"({type(err).__name__}: {err}); give it a physical size")
     return scene
+
+
+def _most_extreme_value(scene):
+    """(section, key, value) of the scene's number farthest from 1 in magnitude (what an overflow names)."""
+    best, score = ("scene", "kind", scene.kind), -1.0
+    for section, keys in scene.sections.items():
+        for key, value in keys.items():
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and value != 0:
+                far = abs(math.log10(abs(float(value))))
+                if far > score:
+                    best, score = (section, key, value), far
+    return best
+
+
+def scene_text_of(data, path):
+    """The text of scene file ``path`` from its bytes: UTF-8 (as TOML is), a leading byte-order mark skipped."""
+    data = data.removeprefix(b"\xef\xbb\xbf")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data[:err.start].count(b"\n") + 1
+        column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        _fail(path, f"not UTF-8 text (byte 0x{data[err.start]:02x} at line {line}, column {column}); a scene "
+                    f"is a TOML file, which is UTF-8: save it as UTF-8")
 
 
 def validate(raw, path="<scene>", text=""):
     """Check a parsed scene against the schema and fill defaults."""
+    if not raw:
+        _fail(path, f"the scene is empty; it needs at least [scene] with kind = one of {', '.join(KIND_SECTIONS)}")
     for name, value in raw.items():
+        if not isinstance(value, dict) and name not in SCHEMA:
+            _fail(path, f"'{name} = ...' stands outside any section; every key belongs to one, e.g. [scene] or "
+                        f"[load] (sections: {', '.join(sorted(SCHEMA))})")
         if name not in SCHEMA:
             _fail(path, f"unknown section [{name}]; allowed: {', '.join(sorted(SCHEMA))}")
         if not isinstance(value, dict):
             _fail(path, f"'{name}' must be a section [{name}], got a {type(value).__name__}")
     kind = raw.get("scene", {}).get("kind")
-    if kind not in KIND_SECTIONS:
+    if not isinstance(kind, str) or kind not in KIND_SECTIONS:
         _fail(path, f"[scene] kind must be one of {', '.join(KIND_SECTIONS)}, got {kind!r}")
     rules = KIND_SECTIONS[kind]
     for name in sorted(set(rules["required"]) - set(raw)):

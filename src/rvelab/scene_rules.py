@@ -23,6 +23,7 @@ class Rule:
     ok: Callable
     allowed: str
     why: str = ""
+    names_file: bool = False  # the value is a file the scene reads (resolved against the scene's folder)
 
     def message(self, section, key, value):
         """``[section] key (why) must be <allowed>, got <value>``."""
@@ -101,7 +102,7 @@ def text(why=""):
 
 def filename(why=""):
     """A file name (checked for existence before the run)."""
-    return Rule(lambda v: bool(v.strip()), "a file name", why)
+    return Rule(lambda v: bool(v.strip()), "a file name", why, names_file=True)
 
 
 def check_value(rule, section, key, value, fail):

@@ -136,6 +136,8 @@ def scene_rve(scene, c, data, frame, work, done=0):
         options.append("inertia yes")
     if cons["enforce"] != "penalty":
         options.append(f"enforce {cons['enforce']}")
+    if done and not granular:  # the freely relaxed reference of the first run: links off exact translates
+        options.append("links any")
     if granular:
         interactions = lambda lmp: contact_commands(scene["contact"], scene.path, _mean_radius(lmp))  # noqa: E731
     elif surface_density(scene):

@@ -36,6 +36,9 @@ class StepTally:
     micro_ok: bool = True
     micro_ratio: float = 0.0
     ratio: float = 1.0  # the scheme's convergence measure at the last iteration
+    settling: bool = False  # quasi-newton, per-rve: the RVEs settle after their ramps (settle_from reached)
+    lowest: float = np.inf  # settle_from: the lowest residual ratio so far in the step, and iterations since
+    since_lowest: int = 0
     wall: float = 0.0  # seconds spent on the step before the current run took it up
     cpu: float = 0.0  # this rank's CPU seconds, likewise
 
@@ -110,7 +113,7 @@ def write_in_step(h5, ck):
         _put(g, name, value)
     g.attrs.update(step=ck.step, iteration=ck.iteration, alpha=s.alpha, dt=s.dt, kinetic_max=s.kinetic_max,
                    micro=t.micro, micro_ok=bool(t.micro_ok), micro_ratio=t.micro_ratio, ratio=t.ratio,
-                   wall=t.wall)
+                   settling=bool(t.settling), lowest=t.lowest, since_lowest=t.since_lowest, wall=t.wall)
     _put_blobs(g, ck.blobs)
 
 
@@ -142,7 +145,9 @@ def _read_in_step(g):
         state.d_prev, state.r_prev = g["d_prev"][()], g["r_prev"][()]
     history = list(zip(g["history_d"][()], g["history_g"][()])) if "history_d" in g else []
     tally = StepTally(micro=int(a["micro"]), micro_max=g["micro_max"][()], micro_ok=bool(a["micro_ok"]),
-                      micro_ratio=float(a["micro_ratio"]), ratio=float(a["ratio"]), wall=float(a["wall"]))
+                      micro_ratio=float(a["micro_ratio"]), ratio=float(a["ratio"]),
+                      settling=bool(a.get("settling", False)), lowest=float(a.get("lowest", np.inf)),
+                      since_lowest=int(a.get("since_lowest", 0)), wall=float(a["wall"]))
     return InStep(step=int(a["step"]), iteration=int(a["iteration"]), state=state, farm_F=g["farm_F"][()],
                   F_last=g["F_last"][()], P_last=g["P_last"][()], tally=tally, history=history,
                   cpu=list(g["rank_cpu"][()]), blobs=_blobs(g, int(a["instances"])),

@@ -297,14 +297,16 @@ class RVEFarm:
         The instance first evaluates its forces there (``run 0``, a setup, which changes no contact
         history) for its contact rows; its next run is a full setup again.
         """
-        from lammps import LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
+        from lammps import LMP_SIZE_ROWS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY
 
         rve = self.instances[g]
         rve.run(0)
         self.started.discard(g)
         lmp = rve.lmp
-        rows = np.asarray(lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY),
-                          dtype=float).reshape(-1, 9)
+        rows = np.zeros((0, 9))  # no contact at all (LAMMPS hands no array then): a stressless RVE
+        if lmp.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_SIZE_ROWS):
+            rows = np.asarray(lmp.numpy.extract_compute(CONTACTS, LMP_STYLE_LOCAL, LMP_TYPE_ARRAY),
+                              dtype=float).reshape(-1, 9)
         _, eps_f, eps_c = penalty_modes(lmp, FIX)
         n = lmp.extract_setting("nlocal")
         tags = np.asarray(lmp.numpy.extract_atom("id"))[:n] - 1

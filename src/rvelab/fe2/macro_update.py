@@ -27,6 +27,12 @@ import numpy as np
 
 from rvelab.errors import RVEError
 
+#: under ``settle_from``, iterations without a new low of the unsettled |r|/|f_int| before the RVEs settle:
+#: the residual then stays at the noise of stresses read as the ramps leave them
+STALL_ITERATIONS = 20
+#: no quasi-newton iteration takes a sampling point's area (det F) below this part of what it was
+KEEP_AREA = 0.5
+
 
 class DynamicRelaxationUpdate:
     """``nested`` and ``staggered``: the thesis's dynamic relaxation of the mesh.
@@ -55,7 +61,7 @@ class DynamicRelaxationUpdate:
         s.v[p.prescribed] = 0.0
         s.kinetic_max, s.d_prev, s.r_prev = 0.0, None, None
 
-    def advance(self, F, farm, micro_max):
+    def advance(self, F, farm, tally):
         """Hand ``F`` to the RVEs of ``farm`` and advance them; returns the micro steps done."""
         farm.set_F(F)
         if self.nested:
@@ -111,19 +117,26 @@ class QuasiNewtonUpdate:
     cap : the cap of ``per-rve`` without a ``strain_rate`` (the path floor's, :mod:`rvelab.fe2.path_floor`)
     settle_tol : under ``per-rve``, after its ramp an RVE that moved (or still settles) relaxes until its
         kinetic energy is at most this part of the largest any RVE had in the load step (0: no settling)
+    settle_from : under ``per-rve``, the RVEs settle only from the first iteration of a load step whose
+        |r|/|f_int| is at most this on, or from the first after :data:`STALL_ITERATIONS` without a new low
+        (0: from the first iteration); before, their stresses are read as the ramps leave them, which is
+        enough to bring the mesh near equilibrium and costs only the ramps
     micro_tol : the micro tolerance ([micro] tol)
+    residual_tol : the macro tolerance ([macro] residual_tol): after an iteration that reached it, every RVE
+        settles to ``micro_tol`` (the check every load step's end needs) before its stress is read
     """
 
     micro_check = True
 
     def __init__(self, problem, mesh, qn, micro_steps, strain_rate, ramp_steps, preconditioner="elastic",
-                 moduli=None, micro_work="uniform", cap=None, settle_tol=1e-3, micro_tol=1e-4):
+                 moduli=None, micro_work="uniform", cap=None, settle_tol=1e-3, micro_tol=1e-4, settle_from=0.0,
+                 residual_tol=1e-3):
         self.problem, self.mesh, self.qn = problem, mesh, qn
         self.micro_steps, self.strain_rate, self.ramp_steps = int(micro_steps), float(strain_rate), int(ramp_steps)
         self.preconditioner, self.moduli = preconditioner, moduli
         self.micro_work, self.cap = micro_work, cap
-        self.settle_tol = float(settle_tol)
-        self.micro_tol = float(micro_tol)
+        self.settle_tol, self.settle_from = float(settle_tol), float(settle_from)
+        self.micro_tol, self.residual_tol = float(micro_tol), float(residual_tol)
         self.tangents = None  # (npoints, 4, 4) the contact tangents of this load step (checkpointed)
 
     def start(self, k, state, fext, farm):
@@ -143,19 +156,35 @@ class QuasiNewtonUpdate:
         self.tangents = np.asarray(C, dtype=float)
         self.qn.set_stiffness(tangent_stiffness(self.mesh, regularised(self.tangents, *self.moduli)))
 
-    def advance(self, F, farm, micro_max):
-        """Ramp the RVEs of ``farm`` to ``F``, no faster than the cap; returns the micro steps done."""
+    def advance(self, F, farm, tally):
+        """Ramp the RVEs of ``farm`` to ``F``, no faster than the cap; returns the micro steps done.
+        ``tally`` (:class:`rvelab.fe2.checkpoint.StepTally`): the load step's counts, the last iteration's
+        residual ratio among them; under ``per-rve`` it also keeps whether the RVEs settle yet."""
         if self.micro_work == "per-rve":
-            steps, settle = self.steps_per_rve(F, farm, micro_max)
+            steps, settle = self.steps_per_rve(F, farm, tally.micro_max)
             done = farm.ramp_each(F, steps, self.ramp_steps)
-            if self.settle_tol > 0 and settle.any():  # what its equilibrium needs after the ramp
-                top = max(float(np.max(micro_max, initial=0.0)), float(farm.kinetic_energies().max()))
-                done += farm.relax(tol=0.0, only=settle, threshold=self.settle_tol * top)[0]
+            tally.settling = tally.settling or tally.ratio <= self.settle_from or self._stalled(tally)
+            check = tally.ratio <= self.residual_tol  # the last iteration was in equilibrium: confirm it settled
+            if check or (tally.settling or self.settle_from <= 0) and self.settle_tol > 0 and settle.any():
+                top = max(float(np.max(tally.micro_max, initial=0.0)), float(farm.kinetic_energies().max()))
+                done += farm.relax(tol=0.0, only=None if check else settle,
+                                   threshold=(0.5 * self.micro_tol if check else self.settle_tol) * top)[0]
             return done
         steps = self.micro_steps
         if self.strain_rate > 0:  # no RVE's F moves faster than this per micro step
             steps = max(steps, int(self._ramp_steps(changes(F, farm).max(), self.strain_rate)))
         return farm.ramp_to(F, steps, self.ramp_steps)
+
+    def _stalled(self, tally):
+        """Under ``settle_from``: the unsettled residual ratio has not reached a new low for
+        :data:`STALL_ITERATIONS` iterations (the RVEs' unsettled noise is above ``settle_from``)."""
+        if self.settle_from <= 0:
+            return False
+        if tally.ratio < tally.lowest:
+            tally.lowest, tally.since_lowest = tally.ratio, 0
+        else:
+            tally.since_lowest += 1
+        return tally.since_lowest >= STALL_ITERATIONS
 
     def _ramp_steps(self, change, cap):
         """Whole ramps of steps that move F by ``change`` no faster than ``cap`` per step."""
@@ -180,8 +209,14 @@ class QuasiNewtonUpdate:
         return True, residual_ratio
 
     def move(self, state, residual):
-        """The next displacements: the preconditioned residual, Anderson-mixed."""
-        state.dr.d = self.qn.update(state.dr.d, residual)
+        """The next displacements: the preconditioned residual, Anderson-mixed, shortened (and the
+        secants forgotten) where it would take a sampling point below :data:`KEEP_AREA` of its area."""
+        old = state.dr.d
+        state.dr.d = self.qn.update(old, residual)
+        scale = area_safe_scale(self.mesh, old, state.dr.d)
+        if scale < 1.0:  # the preconditioner (a near-stressless RVE's soft tangent) or the secants overshot
+            state.dr.d = old + scale * (state.dr.d - old)
+            self.qn.start()
 
     def finish(self, state):
         """Nothing to carry to the next load step."""
@@ -189,6 +224,18 @@ class QuasiNewtonUpdate:
     def describe(self, state, ratio, residual):
         """One line on the iteration, for tracing."""
         return f"|r|/|f_int| {ratio:.3e}"
+
+
+def area_safe_scale(mesh, d_old, d_new, halvings=20):
+    """The largest 2^-j (j <= ``halvings``) such that the move ``d_old`` -> ``d_old`` + 2^-j (``d_new`` -
+    ``d_old``) keeps every sampling point's det F at least :data:`KEEP_AREA` of its det F at ``d_old``."""
+    det = lambda d: np.linalg.det(mesh.deformation_gradients(d)[:, :2, :2])  # noqa: E731
+    floor, step, scale = KEEP_AREA * det(d_old), d_new - d_old, 1.0
+    for _ in range(halvings):
+        if np.all(det(d_old + scale * step) >= floor):
+            break
+        scale *= 0.5
+    return scale
 
 
 def changes(F, farm):

@@ -62,6 +62,7 @@ FE2_SCHEMA = {
         "preconditioner": (str, "elastic"),  # quasi-newton: elastic (isotropic, the probes) | tangent (contacts)
         "micro_work": (str, "uniform"),  # quasi-newton: uniform (every RVE as the one moving most) | per-rve
         "settle_tol": ((int, float), 1e-3),  # per-rve: a moved RVE relaxes to this E_kin / the step's largest
+        "settle_from": ((int, float), 0.0),  # per-rve: settle only from this |r|/|f_int| on (0: every iteration)
     },
 }
 
@@ -117,6 +118,8 @@ FE2_RULES = {
         "micro_work": choice(*MICRO_WORK),
         "settle_tol": number(ge=0, lt=1, why="per-rve: after its ramp an RVE relaxes until its E_kin is this "
                                              "part of the largest any RVE had in the load step; 0: no settling"),
+        "settle_from": number(ge=0, lt=1, why="per-rve: the RVEs settle after their ramps only once "
+                                              "|r|/|f_int| has reached this in the load step; 0: always"),
     },
 }
 
@@ -239,9 +242,10 @@ def check(s, fail):
         if c[key] != plain and c["scheme"] != "quasi-newton":
             fail(f"[coupling] {key} = {c[key]!r} belongs to the quasi-newton scheme; the {c['scheme']} scheme "
                  f"takes only {key} = {plain!r}")
-    if c["settle_tol"] != FE2_SCHEMA["coupling"]["settle_tol"][1] and c["micro_work"] != "per-rve":
-        fail(f"[coupling] settle_tol belongs to micro_work = \"per-rve\" (the other micro work settles every "
-             f"RVE by micro_steps), got settle_tol = {c['settle_tol']} with micro_work = {c['micro_work']!r}")
+    for key in ("settle_tol", "settle_from"):
+        if c[key] != FE2_SCHEMA["coupling"][key][1] and c["micro_work"] != "per-rve":
+            fail(f"[coupling] {key} belongs to micro_work = \"per-rve\" (the other micro work settles every "
+                 f"RVE by micro_steps), got {key} = {c[key]} with micro_work = {c['micro_work']!r}")
     if c["preconditioner"] == "tangent" and not (s["contact"]["model"] == "ellipse"
                                                   and s["contact"].get("measure") == "depth"):
         fail(f"[coupling] preconditioner = \"tangent\" needs the thesis's law with the overlap as its measure "

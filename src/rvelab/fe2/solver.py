@@ -241,7 +241,8 @@ class FE2Run:
         return QuasiNewtonUpdate(self.problem, self.mesh, qn, c["micro_steps"] if per_rve else steps,
                                  c["strain_rate"], c["ramp_steps"], preconditioner=c["preconditioner"],
                                  moduli=(lam, mu), micro_work=c["micro_work"], cap=self.cap.cap,
-                                 settle_tol=c["settle_tol"], micro_tol=self.micro.tol)
+                                 settle_tol=c["settle_tol"], micro_tol=self.micro.tol, settle_from=c["settle_from"],
+                                 residual_tol=self.macro["residual_tol"])
 
     @property
     def qn(self):
@@ -380,7 +381,7 @@ class FE2Run:
         for it in range(first, m["max_iterations"] + 1):
             self._safe_point(k, it, tally, t0, first)
             F = self._macro_F(k, it)
-            tally.micro += upd.advance(F, self.farm, tally.micro_max)
+            tally.micro += upd.advance(F, self.farm, tally)
             fint = self._internal_force(k, it, F)
             r = fext - fint
             residual = self._residual_ratio(r, fint)

@@ -2,7 +2,9 @@
 
 The frame file (its links and area vectors against ``[constraints] run``) and
 of the LAMMPS data file only what the checks need: the atom count, masses and
-radii; LAMMPS reads the file itself later and names its errors.
+radii, each positive and finite, and no two atoms at one place (each named
+with its file and line); LAMMPS reads the file itself later and names its
+other errors.
 """
 
 import numpy as np
@@ -72,9 +74,10 @@ def _read_data_summary(path, fail):
     if natoms is None or natoms < 1:
         fail(f"[build] data file {path}: no 'N atoms' line (N >= 1) in its header: not a LAMMPS data file")
     masses, radii, by_tag = None, None, None
+    where = f"[build] data file {path}"
     try:
-        section, style, type_mass, sphere, atomic, minor = None, "", {}, [], [], []
-        for line in lines[1:]:
+        section, style, type_mass, sphere, atomic, minor, places = None, "", {}, [], [], [], {}
+        for number, line in enumerate(lines[1:], start=2):
             words = line.split("#", 1)[0].split()
             if not words:
                 continue
@@ -83,16 +86,24 @@ def _read_data_summary(path, fail):
                 if section == "Atoms":
                     style = (line.split("#", 1)[1].split() or [""])[0] if "#" in line else ""
                 continue
+            at = f"{where}, line {number}"
             if section == "Masses":
-                type_mass[int(words[0])] = float(words[1])
+                type_mass[int(words[0])] = _positive(float(words[1]), f"{at}: type {words[0]}'s mass", fail)
             elif section == "Atoms" and (style == "sphere" or (not style and len(words) >= 7)):
-                sphere.append((int(words[0]), float(words[2]), float(words[3])))
+                sphere.append((int(words[0]), _positive(float(words[2]), f"{at}: atom {words[0]}'s diameter", fail),
+                               _positive(float(words[3]), f"{at}: atom {words[0]}'s density", fail)))
+                _one_place(places, words[0], words[4:7], at, fail)
             elif section == "Atoms" and style == "bpm/sphere":
-                sphere.append((int(words[0]), float(words[3]), float(words[4])))
+                sphere.append((int(words[0]), _positive(float(words[3]), f"{at}: atom {words[0]}'s diameter", fail),
+                               _positive(float(words[4]), f"{at}: atom {words[0]}'s density", fail)))
+                _one_place(places, words[0], words[5:8], at, fail)
             elif section == "Ellipses":
+                for k, name in ((1, "a"), (2, "b")):
+                    _positive(float(words[k]), f"{at}: ellipse {words[0]}'s {name} semi-axis", fail)
                 minor.append(float(words[2]))
             elif section == "Atoms" and style in ("", "atomic"):
                 atomic.append((int(words[0]), int(words[1])))
+                _one_place(places, words[0], words[2:5], at, fail)
         if sphere:
             tags, diameter, density = (np.array(c) for c in zip(*sphere))
             radii = 0.5 * diameter
@@ -106,3 +117,19 @@ def _read_data_summary(path, fail):
     except (ValueError, IndexError, KeyError):
         masses, radii, by_tag = None, None, None  # LAMMPS will say what is wrong with the file
     return natoms, masses, radii, by_tag
+
+
+def _positive(value, what, fail):
+    """``value`` if it is positive and finite; else ``fail`` names ``what`` (file, line, atom) and the value."""
+    if not (np.isfinite(value) and value > 0):
+        fail(f"{what} is {value:g}; every particle needs a positive finite value")
+    return value
+
+
+def _one_place(places, tag, xyz, at, fail):
+    """Record atom ``tag`` at the position ``xyz`` (its words); ``fail`` if another atom is there already."""
+    key = tuple(float(w) for w in xyz)
+    if key in places:
+        fail(f"{at}: atom {tag} is at the position of atom {places[key][0]} (line {places[key][1]}), "
+             f"({', '.join(xyz)}); two particles cannot share a place")
+    places[key] = (tag, at.rsplit("line ", 1)[1])

@@ -7,6 +7,7 @@ messages name the keys that set the size and say how to proceed.
 
 import math
 import os
+from pathlib import Path
 
 from rvelab.durations import rough as clock
 from rvelab.preflight.estimate import MEMORY_PER_LOAD_STEP
@@ -23,7 +24,7 @@ def machine_memory():
         total = 0
     for limit in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
         try:
-            value = int(open(limit).read().strip())
+            value = int(Path(limit).read_text().strip())  # read and closed
         except (OSError, ValueError):  # absent, or "max"
             continue
         if 0 < value < (total or value + 1):
@@ -72,8 +73,9 @@ def check_limits(scene, plan, fail):
     """Set the limits of ``plan`` and refuse a run whose estimated memory or run time is above them."""
     how = _limits(scene, plan)
     steps_memory = plan.load_steps * MEMORY_PER_LOAD_STEP
-    if plan.memory > plan.memory_limit and scene.kind != "fe2" and steps_memory > 0.5 * plan.memory:
-        fail(f"{_path_keys(scene['load'])}: {plan.load_steps - 1} load steps need an estimated "
+    if plan.memory > plan.memory_limit and steps_memory > 0.5 * plan.memory:
+        keys = "[macro] load_steps" if scene.kind == "fe2" else _path_keys(scene["load"])
+        fail(f"{keys}: {plan.load_steps - 1} load steps need an estimated "
              f"{plan.memory / 1e9:.3g} GB of memory, more than the limit {plan.memory_limit / 1e9:.3g} GB "
              f"({how}); use fewer load steps, or raise [scene] max_memory_gb")
     if plan.memory > plan.memory_limit:

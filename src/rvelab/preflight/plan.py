@@ -212,7 +212,9 @@ def fe2_plan(scene, plan, fail):
     else:
         micro = c["micro_steps"]
     plan.steps_per_load_step = m["max_iterations"] * micro
-    if m["problem"] == "patch":  # F ramped from 1 over the load steps: each increment within the stretch limit
+    # F ramped from 1 over the load steps: each increment within the stretch limit (past 10^5 load steps
+    # every increment is within it unless F is, and the run-time limit refuses such a run anyway)
+    if m["problem"] == "patch" and m["load_steps"] <= 100_000:
         from rvelab.stability import check_deformation
 
         f = np.eye(3)
