@@ -188,6 +188,11 @@ def test_a_kill_while_an_fe2_step_and_its_checkpoint_are_written(tmp_path):
         code, _, err = run(scene, out, "--resume")
         assert code == 0, err
         same_results(whole, out, ["fe2"])
+        with h5py.File(whole) as a, h5py.File(out) as b:  # the instances' restart files, header and all
+            ca, cb = a["checkpoint"], b["checkpoint"]
+            assert ca.attrs["instances"] == cb.attrs["instances"]
+            for i in range(int(ca.attrs["instances"])):
+                assert ca[f"instance-{i}"][()].tobytes() == cb[f"instance-{i}"][()].tobytes(), i
 
 
 def test_ctrl_c_while_the_rve_is_built_is_a_message(tmp_path):

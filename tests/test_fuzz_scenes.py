@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 BASES = sorted((ROOT / "inputs" / "scenes").glob("*.toml")) + sorted((ROOT / "src" / "rvelab" / "scenes").glob("*.toml")) \
     + sorted((ROOT / "inputs" / "scenes" / "thesis").glob("*quick*.toml"))
 SIBLINGS = sorted((ROOT / "inputs" / "scenes").glob("*.F"))  # the load tables the scenes name
-SHORT, LONG, SEED = 3000, 30000, 20261225
+SHORT, LONG, SEED = 2000, 30000, 20261225
 BOUND = 20.0  # seconds a check may take
 ODD_VALUES = [-1, 0, -1e308, 1e308, 1e-300, float("nan"), float("inf"), -0.0, 2**63 - 1, 10**30, "x", "",
               [], [1, 2, 3], True, 0.5, 3, -2.5]

@@ -203,8 +203,8 @@ class LammpsRVE(OwnsLammps):
         from rvelab.models import granular_restart_fixup
         from rvelab.particle_kinds import data_kind, read_data_commands, restart_kind
 
-        if restart is not None:
-            self.command(f"read_restart {restart}")
+        if restart is not None:  # the atom map as a data file's instance has it (the restart header keeps it)
+            self.command(["atom_modify map array", f"read_restart {restart}"])
             self.particles = restart_kind(self.lmp)
             if self.granular:
                 self.command(granular_restart_fixup(self.particles))
