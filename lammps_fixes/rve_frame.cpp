@@ -526,19 +526,25 @@ bool independent(const std::vector<std::array<double, 3>> &t, const double *u)
     for (int c = 0; c < 3; c++) rest[c] -= n[i] * t[i][c];
   return norm(rest) > 1.0e-3 * norm(u);
 }
+
+// a number and a vector (2 or 3 components) as the frame messages write them
+std::string num(double v)
+{
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return std::string(buf);
+}
+
+std::string vector_text(const double *v, int dimension)
+{
+  return "(" + num(v[0]) + " " + num(v[1]) + (dimension == 3 ? " " + num(v[2]) : "") + ")";
+}
 }    // namespace
 
 void Frame::check_links(const std::vector<double> &X, double tol, bool translates) const
 {
   if (links.empty()) return;
-  const auto num = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.10g", v);
-    return std::string(buf);
-  };
-  const auto vec = [&](const double *v) {
-    return "(" + num(v[0]) + " " + num(v[1]) + (dimension == 3 ? " " + num(v[2]) : "") + ")";
-  };
+  const auto vec = [&](const double *v) { return vector_text(v, dimension); };
   std::map<std::pair<tagint, tagint>, int> seen;
   for (const Link &l : links) {
     const auto key = std::minmax(l.minus, l.plus);
@@ -641,14 +647,7 @@ void Frame::check_geometry(const std::vector<double> &X, double tol) const
 {
   if (facets.empty()) return;
   const int nrve = (int) rves.size(), m = (int) atoms.size();
-  const auto num = [](double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%.10g", v);
-    return std::string(buf);
-  };
-  const auto vec = [&](const double *v) {
-    return "(" + num(v[0]) + " " + num(v[1]) + (dimension == 3 ? " " + num(v[2]) : "") + ")";
-  };
+  const auto vec = [&](const double *v) { return vector_text(v, dimension); };
 
   // facet sizes; in 2D relative to the RVE's perimeter
   std::vector<double> perimeter(nrve, 0.0), vol(nrve, 0.0), calc(3 * (size_t) m, 0.0);
